@@ -1,0 +1,14 @@
+# Plant emulator: inverter + six-phase PMSM + gear pump + flowmeter (host only, double).
+# Never links or includes anything from firmware/.
+add_library(fuelpump_plant
+  src/params.cpp
+  src/pump.cpp
+  src/plant.cpp
+  src/replay.cpp)
+target_include_directories(fuelpump_plant PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_features(fuelpump_plant PUBLIC cxx_std_17)
+target_link_libraries(fuelpump_plant PRIVATE fuelpump_warnings)
+
+add_executable(fuelpump-plant apps/fuelpump_plant_main.cpp)
+target_link_libraries(fuelpump-plant PRIVATE fuelpump_plant fuelpump_warnings)
+set_target_properties(fuelpump-plant PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

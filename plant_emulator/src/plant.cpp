@@ -1,0 +1,349 @@
+#include "fuelpump/plant/plant.hpp"
+
+#include <cmath>
+
+namespace fuelpump::plant {
+
+namespace {
+constexpr double kRk4Sixth = 1.0 / 6.0;
+constexpr double kVsdPowerFactor = 3.0;  // sum_k v_k i_k = 3 (v_alpha i_alpha + ...), transforms.hpp
+constexpr double kTorqueFactor = 3.0;    // Te = 3 p psi iq (Eq.(2), amplitude-invariant VSD)
+constexpr std::size_t kSetSize = 3;
+constexpr std::size_t kNoiseVdc = 6;
+constexpr std::size_t kNoiseFlow = 7;
+
+double sign_of(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
+
+// Wrap theta to [0, 2 pi), moving whole turns into revs.
+void wrap_angle(double& theta, std::int64_t& revs) {
+  while (theta < 0.0) {
+    theta += kTwoPi;
+    --revs;
+  }
+  while (theta >= kTwoPi) {
+    theta -= kTwoPi;
+    ++revs;
+  }
+}
+}  // namespace
+
+Plant::Plant(const PlantParams& p)
+    : params_((validate_params(p), p)),
+      pump_(p),
+      T_pwm_s_(1.0 / p.inverter.f_pwm_Hz),
+      h_s_(T_pwm_s_ / static_cast<double>(p.integration.substeps_per_pwm)),
+      Kt_Nm_A_(kTorqueFactor * static_cast<double>(p.motor.pole_pairs) * p.motor.psi_Wb),
+      deadtime_V_(p.inverter.vdc_V * p.inverter.t_dead_s * p.inverter.f_pwm_Hz),
+      theta_lsb_rad_(p.sensors.theta_bits > 0 ? std::ldexp(kTwoPi, -p.sensors.theta_bits) : 0.0),
+      algebraic_outlet_(p.hydraulics.V_outlet_m3 == 0.0),
+      noise_on_(p.sensors.current_noise_A > 0.0 || p.sensors.vdc_noise_V > 0.0 ||
+                p.sensors.flow_noise_m3_s > 0.0),
+      noise_(p.sensors.seed) {
+  reset_standstill();
+}
+
+// ------------------------------------------------------------------ resets
+void Plant::reset(const PlantState& s) {
+  state_ = s;
+  wrap_angle(state_.theta_m_rad, state_.revolutions);
+  if (algebraic_outlet_) {
+    const double x = pump_.mesh_position_m(state_.theta_m_rad);
+    state_.Po_Pa = pump_.algebraic_outlet_pressure_Pa(pump_.theoretical_flow_m3_s(x, state_.omega_m_rad_s));
+  }
+  after_reset();
+}
+
+void Plant::reset_steady(double flow_m3_s) {
+  PlantState s;
+  s.omega_m_rad_s = pump_.speed_for_flow_rad_s(flow_m3_s);   // Eq.(11)-(12)
+  s.Po_Pa = pump_.outlet_pressure_for_flow_Pa(flow_m3_s);     // Eq.(12)
+  s.id_A = 0.0;
+  s.iq_A = (pump_.mean_load_torque_Nm(s.Po_Pa) + params_.motor.B_Nm_s * s.omega_m_rad_s) / Kt_Nm_A_;
+  s.flowmeter_m3_s = flow_m3_s;
+  reset(s);
+}
+
+void Plant::reset_standstill() {
+  PlantState s;
+  s.Po_Pa = pump_.algebraic_outlet_pressure_Pa(0.0);
+  s.flowmeter_m3_s = pump_.outlet_flow_m3_s(s.Po_Pa);
+  reset(s);
+}
+
+void Plant::after_reset() {
+  t_reset_s_ = state_.t_s;
+  held_ = Held{};
+  counters_ = PlantCounters{};
+  energy_ = EnergyAccounts{};
+  energy_.magnetic_at_reset_J = magnetic_energy_J();
+  energy_.kinetic_at_reset_J = kinetic_energy_J();
+  noise_.reseed(params_.sensors.seed);
+  draw_noise();
+}
+
+// ------------------------------------------------------------------ commands
+void Plant::step(const InverterCommand& cmd) {
+  held_.mode = Drive::Duty;
+  held_.enabled = cmd.enable;
+  held_.ud_V = held_.uq_V = 0.0;
+  if (!cmd.enable) {
+    held_.v_pole_V.fill(0.0);
+    held_.v_phase_V.fill(0.0);
+    held_.ualpha_V = held_.ubeta_V = held_.ux_V = held_.uy_V = 0.0;
+    ++counters_.disabled_steps;
+  } else {
+    const double vdc = params_.inverter.vdc_V;
+    PhaseArray i_start{};
+    if (deadtime_V_ > 0.0) {
+      i_start = phase_from_dqxy(state_.id_A, state_.iq_A, state_.ix_A, state_.iy_A,
+                                static_cast<double>(params_.motor.pole_pairs) * state_.theta_m_rad);
+    }
+    for (std::size_t k = 0; k < kPhases; ++k) {
+      double d = cmd.duty[k];
+      if (!(d >= 0.0)) {  // also catches NaN
+        d = 0.0;
+        ++counters_.duty_clamps;
+      } else if (d > 1.0) {
+        d = 1.0;
+        ++counters_.duty_clamps;
+      }
+      held_.v_pole_V[k] = vdc * d - sign_of(i_start[k]) * deadtime_V_;
+    }
+    for (std::size_t set = 0; set < 2; ++set) {
+      const std::size_t k0 = set * kSetSize;
+      const double mean = (held_.v_pole_V[k0] + held_.v_pole_V[k0 + 1] + held_.v_pole_V[k0 + 2]) / 3.0;
+      for (std::size_t k = k0; k < k0 + kSetSize; ++k) held_.v_phase_V[k] = held_.v_pole_V[k] - mean;
+    }
+    const VsdVector v = vsd_forward(held_.v_phase_V);
+    held_.ualpha_V = v.alpha;
+    held_.ubeta_V = v.beta;
+    held_.ux_V = v.x;
+    held_.uy_V = v.y;
+  }
+  integrate_period();
+}
+
+void Plant::step_dq_voltage(const DqVoltageCommand& cmd) {
+  held_.mode = Drive::DqVoltage;
+  held_.enabled = true;
+  held_.ud_V = cmd.ud_V;
+  held_.uq_V = cmd.uq_V;
+  held_.ux_V = cmd.ux_V;
+  held_.uy_V = cmd.uy_V;
+  held_.ualpha_V = held_.ubeta_V = 0.0;
+  held_.v_pole_V.fill(0.0);
+  held_.v_phase_V.fill(0.0);
+  integrate_period();
+}
+
+// ------------------------------------------------------------------ model
+Plant::OdeVector Plant::pack() const {
+  OdeVector x{};
+  x[kId] = state_.id_A;
+  x[kIq] = state_.iq_A;
+  x[kIx] = state_.ix_A;
+  x[kIy] = state_.iy_A;
+  x[kDtheta] = 0.0;
+  x[kOmega] = state_.omega_m_rad_s;
+  x[kPo] = state_.Po_Pa;
+  x[kFm] = state_.flowmeter_m3_s;
+  return x;  // energy integrals start at 0 each period
+}
+
+Plant::Eval Plant::evaluate(double theta_m_rad, const OdeVector& x) const {
+  const MotorParams& m = params_.motor;
+  const double p = static_cast<double>(m.pole_pairs);
+  Eval e{};
+  e.theta_e_rad = p * theta_m_rad;
+  e.cos_e = std::cos(e.theta_e_rad);
+  e.sin_e = std::sin(e.theta_e_rad);
+  const double omega = x[kOmega];
+  e.omega_e_rad_s = p * omega;
+
+  if (held_.mode == Drive::Duty) {
+    e.ualpha_V = held_.ualpha_V;
+    e.ubeta_V = held_.ubeta_V;
+    const Dq u = park(e.ualpha_V, e.ubeta_V, e.cos_e, e.sin_e);
+    e.ud_V = u.d;
+    e.uq_V = u.q;
+    e.v_phase_V = held_.v_phase_V;
+  } else {
+    e.ud_V = held_.ud_V;
+    e.uq_V = held_.uq_V;
+    const AlphaBeta u = inverse_park(e.ud_V, e.uq_V, e.cos_e, e.sin_e);
+    e.ualpha_V = u.alpha;
+    e.ubeta_V = u.beta;
+    e.v_phase_V = vsd_inverse(VsdVector{u.alpha, u.beta, held_.ux_V, held_.uy_V, 0.0, 0.0});
+  }
+  e.ux_V = held_.ux_V;
+  e.uy_V = held_.uy_V;
+
+  const AlphaBeta i_ab = inverse_park(x[kId], x[kIq], e.cos_e, e.sin_e);
+  e.i_phase_A = vsd_inverse(VsdVector{i_ab.alpha, i_ab.beta, x[kIx], x[kIy], 0.0, 0.0});
+
+  e.x_mesh_m = pump_.mesh_position_m(theta_m_rad);
+  e.Qt_m3_s = pump_.theoretical_flow_m3_s(e.x_mesh_m, omega);                      // Eq.(6)
+  e.Po_Pa = algebraic_outlet_ ? pump_.algebraic_outlet_pressure_Pa(e.Qt_m3_s) : x[kPo];
+  e.Ql_m3_s = pump_.leakage_flow_m3_s(e.Po_Pa);                                    // Eq.(8)
+  e.Qout_m3_s = pump_.outlet_flow_m3_s(e.Po_Pa);                                   // Eq.(10)
+  e.Te_Nm = Kt_Nm_A_ * x[kIq];
+  e.TL_Nm = pump_.load_torque_Nm(e.x_mesh_m, e.Po_Pa);                             // Eq.(13)
+
+  e.p_machine_W = kVsdPowerFactor * (e.ud_V * x[kId] + e.uq_V * x[kIq] + e.ux_V * x[kIx] + e.uy_V * x[kIy]);
+  double p_dc = 0.0;
+  const PhaseArray& v_dc_side = (held_.mode == Drive::Duty) ? held_.v_pole_V : e.v_phase_V;
+  for (std::size_t k = 0; k < kPhases; ++k) p_dc += v_dc_side[k] * e.i_phase_A[k];
+  e.p_dc_W = p_dc;
+  e.p_copper_W = kVsdPowerFactor * m.R_ohm *
+                 (x[kId] * x[kId] + x[kIq] * x[kIq] + x[kIx] * x[kIx] + x[kIy] * x[kIy]);
+  e.p_friction_W = m.B_Nm_s * omega * omega;
+  e.p_pump_W = e.TL_Nm * omega;
+  return e;
+}
+
+void Plant::rhs(double theta0_rad, const OdeVector& x, OdeVector& dx) const {
+  const MotorParams& m = params_.motor;
+  const Eval e = evaluate(theta0_rad + x[kDtheta], x);
+  const double omega = x[kOmega];
+  // Eq.(1) with Ld = Lq = L, and Eq.(3).
+  dx[kId] = (e.ud_V - m.R_ohm * x[kId] + e.omega_e_rad_s * m.L_H * x[kIq]) / m.L_H;
+  dx[kIq] = (e.uq_V - m.R_ohm * x[kIq] - e.omega_e_rad_s * m.L_H * x[kId] - e.omega_e_rad_s * m.psi_Wb) / m.L_H;
+  dx[kIx] = (e.ux_V - m.R_ohm * x[kIx]) / m.Lz_H;
+  dx[kIy] = (e.uy_V - m.R_ohm * x[kIy]) / m.Lz_H;
+  // Eq.(2) plus the pump load torque.
+  dx[kDtheta] = omega;
+  dx[kOmega] = (e.Te_Nm - m.B_Nm_s * omega - e.TL_Nm) / m.J_kg_m2;
+  // Outlet volume (continuity): dPo/dt = beta / V (Qt - Ql - Qout).
+  dx[kPo] = algebraic_outlet_ ? 0.0
+                              : params_.hydraulics.bulk_modulus_Pa / params_.hydraulics.V_outlet_m3 *
+                                    (e.Qt_m3_s - e.Ql_m3_s - e.Qout_m3_s);
+  // Flowmeter: first-order low-pass of the delivered flow.
+  dx[kFm] = (e.Qout_m3_s - x[kFm]) / params_.flowmeter.tau_s;
+  dx[kEdc] = e.p_dc_W;
+  dx[kEmachine] = e.p_machine_W;
+  dx[kEcopper] = e.p_copper_W;
+  dx[kEfriction] = e.p_friction_W;
+  dx[kEpump] = e.p_pump_W;
+}
+
+void Plant::integrate_period() {
+  OdeVector x = pack();
+  OdeVector k1{}, k2{}, k3{}, k4{}, xt{};
+  double theta = state_.theta_m_rad;
+  std::int64_t revs = state_.revolutions;
+  const double h = h_s_;
+  const double h2 = 0.5 * h_s_;
+  for (int sub = 0; sub < params_.integration.substeps_per_pwm; ++sub) {
+    x[kDtheta] = 0.0;
+    rhs(theta, x, k1);
+    for (std::size_t i = 0; i < kOdeSize; ++i) xt[i] = x[i] + h2 * k1[i];
+    rhs(theta, xt, k2);
+    for (std::size_t i = 0; i < kOdeSize; ++i) xt[i] = x[i] + h2 * k2[i];
+    rhs(theta, xt, k3);
+    for (std::size_t i = 0; i < kOdeSize; ++i) xt[i] = x[i] + h * k3[i];
+    rhs(theta, xt, k4);
+    for (std::size_t i = 0; i < kOdeSize; ++i)
+      x[i] += h * kRk4Sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    theta += x[kDtheta];
+    wrap_angle(theta, revs);
+  }
+  state_.id_A = x[kId];
+  state_.iq_A = x[kIq];
+  state_.ix_A = x[kIx];
+  state_.iy_A = x[kIy];
+  state_.omega_m_rad_s = x[kOmega];
+  state_.theta_m_rad = theta;
+  state_.revolutions = revs;
+  state_.flowmeter_m3_s = x[kFm];
+  if (algebraic_outlet_) {
+    const double xm = pump_.mesh_position_m(theta);
+    state_.Po_Pa = pump_.algebraic_outlet_pressure_Pa(pump_.theoretical_flow_m3_s(xm, x[kOmega]));
+  } else {
+    state_.Po_Pa = x[kPo];
+  }
+  energy_.dc_in_J += x[kEdc];
+  energy_.machine_in_J += x[kEmachine];
+  energy_.copper_loss_J += x[kEcopper];
+  energy_.friction_loss_J += x[kEfriction];
+  energy_.pump_shaft_J += x[kEpump];
+  ++counters_.steps;
+  state_.t_s = t_reset_s_ + static_cast<double>(counters_.steps) * T_pwm_s_;
+  draw_noise();
+}
+
+void Plant::draw_noise() {
+  if (!noise_on_) {
+    noise_draw_.fill(0.0);
+    return;
+  }
+  for (double& n : noise_draw_) n = noise_.next();
+}
+
+// ------------------------------------------------------------------ outputs
+SensorSample Plant::sample() const {
+  SensorSample s{};
+  s.t_s = state_.t_s;
+  const PhaseArray i = phase_from_dqxy(state_.id_A, state_.iq_A, state_.ix_A, state_.iy_A,
+                                       static_cast<double>(params_.motor.pole_pairs) * state_.theta_m_rad);
+  for (std::size_t k = 0; k < kPhases; ++k) s.i_phase_A[k] = i[k] + params_.sensors.current_noise_A * noise_draw_[k];
+  s.theta_m_rad = theta_lsb_rad_ > 0.0 ? std::floor(state_.theta_m_rad / theta_lsb_rad_) * theta_lsb_rad_
+                                       : state_.theta_m_rad;
+  s.vdc_V = params_.inverter.vdc_V + params_.sensors.vdc_noise_V * noise_draw_[kNoiseVdc];
+  s.flowmeter_m3_s = state_.flowmeter_m3_s + params_.sensors.flow_noise_m3_s * noise_draw_[kNoiseFlow];
+  return s;
+}
+
+PlantOutputs Plant::outputs() const {
+  const OdeVector x = pack();
+  const Eval e = evaluate(state_.theta_m_rad, x);
+  PlantOutputs o{};
+  o.ud_V = e.ud_V;
+  o.uq_V = e.uq_V;
+  o.ux_V = e.ux_V;
+  o.uy_V = e.uy_V;
+  o.ualpha_V = e.ualpha_V;
+  o.ubeta_V = e.ubeta_V;
+  o.id_A = state_.id_A;
+  o.iq_A = state_.iq_A;
+  o.ix_A = state_.ix_A;
+  o.iy_A = state_.iy_A;
+  o.i_phase_A = e.i_phase_A;
+  o.v_phase_V = e.v_phase_V;
+  o.theta_e_rad = e.theta_e_rad;
+  o.omega_e_rad_s = e.omega_e_rad_s;
+  o.Te_Nm = e.Te_Nm;
+  o.TL_Nm = e.TL_Nm;
+  o.x_mesh_m = e.x_mesh_m;
+  o.Qt_m3_s = e.Qt_m3_s;
+  o.Ql_m3_s = e.Ql_m3_s;
+  o.Qout_m3_s = e.Qout_m3_s;
+  o.Po_Pa = e.Po_Pa;
+  o.flowmeter_m3_s = state_.flowmeter_m3_s;
+  o.p_dc_W = e.p_dc_W;
+  o.idc_A = e.p_dc_W / params_.inverter.vdc_V;
+  o.p_machine_W = e.p_machine_W;
+  o.p_copper_W = e.p_copper_W;
+  o.p_friction_W = e.p_friction_W;
+  o.p_pump_W = e.p_pump_W;
+  o.magnetic_energy_J = magnetic_energy_J();
+  o.kinetic_energy_J = kinetic_energy_J();
+  return o;
+}
+
+double Plant::magnetic_energy_J() const {
+  const MotorParams& m = params_.motor;
+  const double half_factor = 0.5 * kVsdPowerFactor;
+  return half_factor * (m.L_H * (state_.id_A * state_.id_A + state_.iq_A * state_.iq_A) +
+                        m.Lz_H * (state_.ix_A * state_.ix_A + state_.iy_A * state_.iy_A));
+}
+
+double Plant::kinetic_energy_J() const {
+  return 0.5 * params_.motor.J_kg_m2 * state_.omega_m_rad_s * state_.omega_m_rad_s;
+}
+
+double Plant::energy_balance_residual_J() const {
+  return energy_.dc_in_J - energy_.copper_loss_J - energy_.friction_loss_J - energy_.pump_shaft_J -
+         (magnetic_energy_J() - energy_.magnetic_at_reset_J) - (kinetic_energy_J() - energy_.kinetic_at_reset_J);
+}
+
+}  // namespace fuelpump::plant

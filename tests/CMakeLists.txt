@@ -1,0 +1,6 @@
+# Tests mirror the code they test: one folder per component.
+foreach(area plant design firmware sim vcan)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/CMakeLists.txt)
+    add_subdirectory(${area})
+  endif()
+endforeach()

@@ -1,0 +1,33 @@
+# Tests of the gain-design tool (tools/design). Label: design.
+add_executable(fuelpump_design_tests
+  test_linalg.cpp
+  test_preview_design.cpp
+  test_generated_header.cpp
+  test_cli.cpp)
+target_link_libraries(fuelpump_design_tests PRIVATE fuelpump_design GTest::gtest_main fuelpump_warnings)
+target_compile_definitions(fuelpump_design_tests PRIVATE
+  FUELPUMP_GENERATED_HEADER_PATH="${PROJECT_SOURCE_DIR}/firmware/core/generated/fuelpump_preview_gains_default.hpp"
+  FUELPUMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(fuelpump_design_tests PROPERTIES LABELS design)
+
+# The executable: exit status 2 on bad arguments, JSON output parseable.
+set(_run_cli ${CMAKE_CURRENT_SOURCE_DIR}/run_cli.cmake)
+function(fuelpump_design_cli_test name args rc)
+  add_test(NAME design.cli.${name}
+    COMMAND ${CMAKE_COMMAND} -DEXE=$<TARGET_FILE:fuelpump-design> "-DARGS=${args}"
+            -DEXPECT_RC=${rc} ${ARGN} -P ${_run_cli})
+  set_tests_properties(design.cli.${name} PROPERTIES LABELS design)
+endfunction()
+fuelpump_design_cli_test(defaults_print_figures "" 0
+  "-DEXPECT_STDOUT=Riccati residual.*SDA iterations: [0-9]+.*closed-loop eigenvalues")
+fuelpump_design_cli_test(help_names_sda "--help" 0 "-DEXPECT_STDOUT=structure-preserving")
+fuelpump_design_cli_test(json_is_parseable "--json" 0 -DJSON=ON)
+fuelpump_design_cli_test(bandwidth_check "--bandwidth-check" 0 "-DEXPECT_STDOUT=f_n = .*zeta")
+fuelpump_design_cli_test(unknown_option_exits_2 "--bogus" 2 "-DEXPECT_STDERR=unknown argument")
+fuelpump_design_cli_test(bad_weight_exits_2 "--r|0,1" 2 "-DEXPECT_STDERR=positive definite")
+fuelpump_design_cli_test(undetectable_exits_2 "--qe|1e4,0" 2 "-DEXPECT_STDERR=not detectable")
+fuelpump_design_cli_test(preview_too_long_exits_2 "--preview-ms|17" 2
+  "-DEXPECT_STDERR=kMaxPreviewSteps")
+fuelpump_design_cli_test(ill_conditioned_header_refused
+  "--r|1e-20,1e-24|--header|${CMAKE_CURRENT_BINARY_DIR}/refused.hpp" 1
+  "-DEXPECT_STDERR=not writing")

@@ -1,0 +1,27 @@
+# Runs fuelpump-design and checks its exit status (and optionally its output).
+#   -DEXE=<path> -DARGS="a|b|c" -DEXPECT_RC=<n> [-DEXPECT_STDERR=<regex>]
+#   [-DEXPECT_STDOUT=<regex>] [-DJSON=ON: stdout must be JSON with the key figures]
+string(REPLACE "|" ";" arg_list "${ARGS}")
+execute_process(COMMAND "${EXE}" ${arg_list}
+  RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc STREQUAL "${EXPECT_RC}")
+  message(FATAL_ERROR "exit status ${rc}, expected ${EXPECT_RC}\nstdout:\n${out}\nstderr:\n${err}")
+endif()
+if(DEFINED EXPECT_STDERR AND NOT err MATCHES "${EXPECT_STDERR}")
+  message(FATAL_ERROR "stderr does not match '${EXPECT_STDERR}':\n${err}")
+endif()
+if(DEFINED EXPECT_STDOUT AND NOT out MATCHES "${EXPECT_STDOUT}")
+  message(FATAL_ERROR "stdout does not match '${EXPECT_STDOUT}':\n${out}")
+endif()
+if(JSON)
+  foreach(key riccati_residual iterations preview_steps)
+    string(JSON value ERROR_VARIABLE json_err GET "${out}" ${key})
+    if(json_err)
+      message(FATAL_ERROR "stdout is not JSON with '${key}': ${json_err}\n${out}")
+    endif()
+  endforeach()
+  string(JSON n_eig ERROR_VARIABLE json_err LENGTH "${out}" closed_loop_eigenvalues)
+  if(json_err OR NOT n_eig EQUAL 5)
+    message(FATAL_ERROR "closed_loop_eigenvalues: expected 5 entries (${json_err})")
+  endif()
+endif()

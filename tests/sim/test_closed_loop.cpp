@@ -1,0 +1,117 @@
+// Closed-loop tests: the paper's cases on the plant with the 270 V and current
+// limits active, asserting the targets of the closed-loop issue.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <sstream>
+#include <string>
+
+#include "closed_loop.hpp"
+
+namespace fs = fuelpump::sim;
+namespace fc = fuelpump::core;
+
+namespace {
+
+struct Key {
+  std::string case_id;
+  fc::ControllerKind controller;
+  double preview_ms;
+  bool operator<(const Key& o) const {
+    if (case_id != o.case_id) return case_id < o.case_id;
+    if (controller != o.controller) return controller < o.controller;
+    return preview_ms < o.preview_ms;
+  }
+};
+
+// Each run takes well under a second; cache them across tests.
+const fs::RunResult& run(const std::string& case_id, fc::ControllerKind c, double preview_ms = 2.0) {
+  static std::map<Key, fs::RunResult> cache;
+  const Key k{case_id, c, preview_ms};
+  auto it = cache.find(k);
+  if (it == cache.end()) {
+    fs::RunOptions o;
+    o.controller = c;
+    o.preview_ms = preview_ms;
+    it = cache.emplace(k, fs::run_closed_loop(fs::load_scenario(fs::scenario_path_for_case(case_id)), o)).first;
+  }
+  return it->second;
+}
+
+constexpr auto kPi = fc::ControllerKind::kPi;
+constexpr auto kSmc = fc::ControllerKind::kSmc;
+constexpr auto kPasmc = fc::ControllerKind::kPasmc;
+
+}  // namespace
+
+TEST(Case3, PasmcMeetsThePapersTrackingErrors) {
+  const fs::Metrics& m = run("3", kPasmc).metrics;
+  ASSERT_TRUE(m.mean_abs_rel_err_pct && m.max_abs_rel_err_pct);
+  EXPECT_LE(*m.mean_abs_rel_err_pct, 0.439);
+  EXPECT_LE(*m.max_abs_rel_err_pct, 0.567);
+}
+
+TEST(Case3, PasmcRisesFasterThanTheShapedCommand) {
+  const fs::Metrics& m = run("3", kPasmc).metrics;
+  ASSERT_TRUE(m.rise_time_s);
+  EXPECT_LT(*m.rise_time_s, 0.023);  // the shaping filter alone takes 0.0230 s
+}
+
+TEST(Case3, PasmcBeatsPiAndSmcOnAllThreeFigures) {
+  const fs::Metrics& p = run("3", kPasmc).metrics;
+  for (fc::ControllerKind other : {kPi, kSmc}) {
+    const fs::Metrics& o = run("3", other).metrics;
+    SCOPED_TRACE(fs::controller_name(other));
+    if (o.rise_time_s) {  // null: never reached 90 %
+      EXPECT_LT(*p.rise_time_s, *o.rise_time_s);
+    }
+    EXPECT_LT(*p.max_abs_rel_err_pct, *o.max_abs_rel_err_pct);
+    EXPECT_LT(*p.mean_abs_rel_err_pct, *o.mean_abs_rel_err_pct);
+  }
+}
+
+TEST(Case3, LimitsAreRespected) {
+  const fs::RunResult& r = run("3", kPasmc);
+  EXPECT_LE(r.max_abs_current_A, 1.05 * 60.0);
+  for (const fs::TraceRow& w : r.rows) {
+    ASSERT_LE(std::hypot(w.ud_V, w.uq_V), w.u_limit_V * (1.0 + 1e-6)) << w.t_s;
+  }
+  EXPECT_EQ(r.duty_clamps, 0U);  // the modulator never asks for more than the bus
+}
+
+TEST(Case1, PasmcHasNoOvershootBeyondTheFlowRipple) {
+  const fs::RunResult& r = run("1", kPasmc);
+  ASSERT_TRUE(r.ripple_free_overshoot_pct);
+  EXPECT_LE(*r.ripple_free_overshoot_pct, 0.5);
+}
+
+TEST(Case2, PasmcSteadyErrorSmallAndBelowPiAndSmc) {
+  for (const char* id : {"2.1", "2.2"}) {
+    SCOPED_TRACE(id);
+    const double p = *run(id, kPasmc).metrics.mean_abs_rel_err_pct;
+    EXPECT_LE(p, 0.5);
+    EXPECT_LT(p, *run(id, kPi).metrics.mean_abs_rel_err_pct);
+    EXPECT_LT(p, *run(id, kSmc).metrics.mean_abs_rel_err_pct);
+  }
+}
+
+TEST(PreviewSweep, RiseTimeFallsAsPreviewGrows) {
+  double previous = 1.0;
+  for (double ly : {0.0, 0.5, 1.0, 2.0}) {
+    const fs::Metrics& m = run("1", kPasmc, ly).metrics;
+    ASSERT_TRUE(m.rise_time_s) << ly;
+    EXPECT_LT(*m.rise_time_s, previous) << "l_y = " << ly << " ms";
+    previous = *m.rise_time_s;
+  }
+}
+
+TEST(Determinism, TwoRunsGiveBitIdenticalCsv) {
+  const fs::Scenario sc = fs::load_scenario(fs::scenario_path_for_case("3"));
+  fs::RunOptions o;
+  std::ostringstream a;
+  std::ostringstream b;
+  fs::write_trace_csv(a, fs::run_closed_loop(sc, o), "pasmc");
+  fs::write_trace_csv(b, fs::run_closed_loop(sc, o), "pasmc");
+  EXPECT_GT(a.str().size(), 100000U);
+  EXPECT_EQ(a.str(), b.str());
+}

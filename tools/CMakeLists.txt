@@ -1,0 +1,6 @@
+# Host tools. Each subfolder is one tool with its own CMakeLists.
+foreach(tool design sim)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${tool}/CMakeLists.txt)
+    add_subdirectory(${tool})
+  endif()
+endforeach()

@@ -1,0 +1,77 @@
+// fuelpump-design: gain-design tool of the preview LQ servo (see README.md).
+#include "fuelpump/design/cli.hpp"
+#include "fuelpump/design/preview_design.hpp"
+#include "fuelpump/design/report.hpp"
+
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr int kExitDesignFailure = 1;
+constexpr int kExitBadArguments = 2;
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace fuelpump::design;
+  std::vector<std::string> args;
+  for (int i = 1; i < argc; ++i) args.emplace_back(argv[i]);
+
+  CliOptions opt;
+  try {
+    opt = parse_cli(args);
+  } catch (const CliError& e) {
+    std::cerr << "fuelpump-design: " << e.what() << "\n";
+    return kExitBadArguments;
+  }
+  if (opt.help) {
+    std::cout << usage_text();
+    return 0;
+  }
+
+  DesignResult result;
+  try {
+    result = design_preview_servo(opt.spec);
+  } catch (const DesignError& e) {
+    std::cerr << "fuelpump-design: " << e.what() << "\n";
+    const bool user_input = e.kind() == DesignError::Kind::InvalidInput ||
+                            e.kind() == DesignError::Kind::NotDetectable;
+    return user_input ? kExitBadArguments : kExitDesignFailure;
+  }
+
+  if (opt.json) {
+    std::cout << json_text(result, opt.spec);
+  } else {
+    std::cout << summary_text(result, opt.spec);
+    if (opt.bandwidth_check) std::cout << bandwidth_text(result, opt.spec);
+  }
+  if (opt.json && opt.bandwidth_check) std::cerr << bandwidth_text(result, opt.spec);
+
+  const bool residual_ok = result.riccati_residual <= kRiccatiResidualLimit;
+  if (!residual_ok) {
+    std::cerr << "fuelpump-design: warning: relative Riccati residual " << result.riccati_residual
+              << " exceeds " << kRiccatiResidualLimit
+              << " (ill-conditioned weights?); gains not trustworthy\n";
+  }
+  if (opt.header_path) {
+    if (!residual_ok) {
+      std::cerr << "fuelpump-design: not writing '" << *opt.header_path
+                << "': Riccati residual above the acceptance limit\n";
+      return kExitDesignFailure;
+    }
+    const std::string text = header_text(result, opt.spec, opt.command_line);
+    std::ofstream out(*opt.header_path, std::ios::binary | std::ios::trunc);
+    out << text;
+    out.close();
+    if (!out) {
+      std::cerr << "fuelpump-design: cannot write '" << *opt.header_path << "'\n";
+      return kExitDesignFailure;
+    }
+    (opt.json ? std::cerr : std::cout) << "wrote " << *opt.header_path << "\n";
+  }
+  return 0;
+}

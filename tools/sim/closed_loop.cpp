@@ -1,0 +1,189 @@
+#include "closed_loop.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <ostream>
+#include <stdexcept>
+
+namespace fuelpump::sim {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kRadSToRpm = 60.0 / (2.0 * kPi);
+
+plant::PlantParams apply_errors(plant::PlantParams p, const PlantErrors& e) {
+  p.motor.R_ohm = e.R_ohm(p.motor.R_ohm);
+  p.motor.L_H = e.L_H(p.motor.L_H);
+  p.motor.J_kg_m2 = e.J_kg_m2(p.motor.J_kg_m2);
+  p.motor.B_Nm_s = e.B_N_m_s(p.motor.B_Nm_s);
+  p.motor.psi_Wb = e.psi_Wb(p.motor.psi_Wb);
+  return p;
+}
+}  // namespace
+
+std::optional<double> moving_average_overshoot_pct(const std::vector<TraceRow>& rows, const StepSpec& st,
+                                                   double window_s, double period_s) {
+  const auto n = static_cast<std::size_t>(std::max(1L, std::lround(window_s / period_s)));
+  const double dir = st.to_m3_s > st.from_m3_s ? 1.0 : -1.0;
+  const double size = std::fabs(st.to_m3_s - st.from_m3_s);
+  double sum = 0.0;
+  double worst = 0.0;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    sum += rows[i].flowmeter_m3_s;
+    if (i >= n) sum -= rows[i - n].flowmeter_m3_s;
+    if (i + 1 < n || rows[i].t_s < st.at_s || rows[i].t_s > st.until_s) continue;
+    const double avg = sum / static_cast<double>(n);
+    worst = std::fmax(worst, dir * (avg - st.to_m3_s) / size * 100.0);
+  }
+  return worst;
+}
+
+const char* controller_name(core::ControllerKind k) {
+  switch (k) {
+    case core::ControllerKind::kPi: return "pi";
+    case core::ControllerKind::kSmc: return "smc";
+    case core::ControllerKind::kPasmc: return "pasmc";
+  }
+  return "?";
+}
+
+core::ControllerKind parse_controller(const std::string& name) {
+  if (name == "pi") return core::ControllerKind::kPi;
+  if (name == "smc") return core::ControllerKind::kSmc;
+  if (name == "pasmc") return core::ControllerKind::kPasmc;
+  throw std::invalid_argument("unknown controller '" + name + "' (expected pi, smc or pasmc)");
+}
+
+core::DriveConfig<Scalar> make_drive_config(const RunOptions& opt, design::DesignResult* design_out) {
+  core::DriveConfig<Scalar> cfg = opt.drive;
+  cfg.controller = opt.controller;
+  design::DesignSpec spec = opt.design;
+  spec.slow_period_s = static_cast<double>(cfg.slow_period_s());
+  spec.preview_s = opt.preview_ms * 1e-3;
+  const design::DesignResult d = design::design_preview_servo(spec);
+  cfg.preview = design::to_firmware_gains<Scalar>(d, spec);
+  if (design_out != nullptr) *design_out = d;
+  return cfg;
+}
+
+RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
+  RunResult res;
+  const core::DriveConfig<Scalar> cfg = make_drive_config(opt, &res.design);
+  plant::PlantParams pp = apply_errors(opt.plant, sc.plant_errors);
+  pp.inverter.f_pwm_Hz = 1.0 / static_cast<double>(cfg.pwm_period_s);
+  plant::Plant plant(pp);
+  plant.reset_steady(sc.start_flow_m3_s);
+
+  core::Drive<Scalar> drive;
+  drive.configure(cfg);
+  {
+    const plant::PlantOutputs o = plant.outputs();
+    drive.reset_steady(static_cast<Scalar>(sc.start_flow_m3_s), static_cast<Scalar>(plant.state().theta_m_rad),
+                       static_cast<Scalar>(plant.state().iq_A), static_cast<Scalar>(o.TL_Nm),
+                       static_cast<Scalar>(pp.inverter.vdc_V));
+  }
+
+  const double tf = plant.pwm_period_s();
+  const double preview_s = static_cast<double>(drive.preview_steps()) * static_cast<double>(cfg.slow_period_s());
+  const auto steps = static_cast<std::size_t>(std::llround(sc.duration_s / tf));
+  const double shaping_pole = std::exp(-tf / static_cast<double>(cfg.shaping_time_constant_s));
+  double shaped = sc.start_flow_m3_s;  // the metrics' reference: exact first-order response
+
+  res.rows.reserve(steps + 1);
+  Trace tr;
+  for (std::size_t k = 0; k <= steps; ++k) {
+    const plant::SensorSample s = plant.sample();
+    const double t = s.t_s;
+    const double raw = sc.flow_command_m3_s(t);
+
+    core::SensorInputs<Scalar> in{};
+    for (int i = 0; i < 6; ++i) in.i_phase_A[i] = static_cast<Scalar>(s.i_phase_A[static_cast<std::size_t>(i)]);
+    in.theta_m_rad = static_cast<Scalar>(s.theta_m_rad);
+    in.vdc_V = static_cast<Scalar>(s.vdc_V);
+    in.flowmeter_m3_s = static_cast<Scalar>(s.flowmeter_m3_s);
+    const core::DriveCommand<Scalar> cmd{static_cast<Scalar>(sc.flow_command_m3_s(t + preview_s)), true};
+    core::DriveOutput<Scalar> out{};
+    drive.step(in, cmd, out);
+    const core::DriveTelemetry<Scalar>& tel = drive.telemetry();
+
+    const plant::PlantOutputs po = plant.outputs();
+    TraceRow row{};
+    row.t_s = t;
+    row.flow_cmd_m3_s = raw;
+    row.flow_shaped_m3_s = shaped;
+    row.flowmeter_m3_s = plant.state().flowmeter_m3_s;
+    row.flow_m3_s = po.Qout_m3_s;
+    row.omega_rad_s = plant.state().omega_m_rad_s;
+    row.omega_est_rad_s = static_cast<double>(tel.omega_rad_s);
+    row.omega_ref_rad_s = static_cast<double>(tel.omega_ref_rad_s);
+    row.id_A = plant.state().id_A;
+    row.iq_A = plant.state().iq_A;
+    row.ix_A = plant.state().ix_A;
+    row.iy_A = plant.state().iy_A;
+    row.id_ref_A = static_cast<double>(tel.id_ref_A);
+    row.ud_V = static_cast<double>(tel.ud_V);
+    row.uq_V = static_cast<double>(tel.uq_V);
+    row.u_dq_cmd_V = static_cast<double>(tel.u_demand_V);
+    row.u_limit_V = static_cast<double>(tel.u_limit_V);
+    row.voltage_limited = tel.voltage_limited;
+    row.Po_Pa = po.Po_Pa;
+    row.TL_Nm = po.TL_Nm;
+    row.Te_Nm = po.Te_Nm;
+    if (opt.controller == core::ControllerKind::kPasmc) {
+      const core::PasmcTelemetry<Scalar> pt = drive.pasmc_telemetry();
+      row.ym_omega_rad_s = static_cast<double>(pt.ym_omega_rad_s);
+      row.s2 = static_cast<double>(pt.s2);
+      row.eps2 = static_cast<double>(pt.eps2);
+      row.gam2 = static_cast<double>(pt.gam2);
+    }
+    for (int i = 0; i < 6; ++i) row.duty[i] = static_cast<double>(out.duty[i]);
+    res.rows.push_back(row);
+    res.max_abs_current_A = std::fmax(res.max_abs_current_A, std::hypot(row.id_A, row.iq_A));
+
+    tr.t_s.push_back(t);
+    tr.flow_shaped_m3_s.push_back(shaped);
+    tr.flowmeter_m3_s.push_back(row.flowmeter_m3_s);
+    tr.iq_A.push_back(row.iq_A);
+    tr.u_dq_cmd_V.push_back(row.u_dq_cmd_V);
+    tr.u_limit_V.push_back(row.u_limit_V);
+    tr.voltage_limited.push_back(row.voltage_limited);
+
+    if (k == steps) break;
+    plant::InverterCommand ic;
+    for (std::size_t i = 0; i < 6; ++i) ic.duty[i] = static_cast<double>(out.duty[i]);
+    ic.enable = out.enable;
+    plant.step(ic);
+    shaped = shaping_pole * shaped + (1.0 - shaping_pole) * raw;
+  }
+  res.duty_clamps = plant.counters().duty_clamps;
+  res.metrics = compute_metrics(tr, sc.metrics);
+  if (sc.metrics.step) {
+    const StepSpec& st = *sc.metrics.step;
+    const double omega = plant::speed_for_flow_rad_s(pp, st.to_m3_s);
+    const double mesh_period_s = 2.0 * kPi / (static_cast<double>(pp.pump.teeth) * omega);
+    res.ripple_free_overshoot_pct = moving_average_overshoot_pct(res.rows, st, mesh_period_s, tf);
+  }
+  return res;
+}
+
+void write_trace_csv(std::ostream& os, const RunResult& r, const std::string& controller) {
+  os << "t_s,controller,flow_cmd_lpm,flow_shaped_lpm,flowmeter_lpm,flow_lpm,omega_rpm,omega_est_rpm,omega_ref_rpm,"
+        "id_A,iq_A,ix_A,iy_A,id_ref_A,ud_V,uq_V,u_dq_cmd_V,u_limit_V,voltage_limited,Po_MPa,TL_Nm,Te_Nm,"
+        "d_a1,d_b1,d_c1,d_a2,d_b2,d_c2,ym_omega_rpm,s2,eps2,gam2\n";
+  for (const TraceRow& w : r.rows) {
+    os << format_number(w.t_s) << ',' << controller << ',' << format_number(m3_s_to_lpm(w.flow_cmd_m3_s)) << ','
+       << format_number(m3_s_to_lpm(w.flow_shaped_m3_s)) << ',' << format_number(m3_s_to_lpm(w.flowmeter_m3_s)) << ','
+       << format_number(m3_s_to_lpm(w.flow_m3_s)) << ',' << format_number(w.omega_rad_s * kRadSToRpm) << ','
+       << format_number(w.omega_est_rad_s * kRadSToRpm) << ',' << format_number(w.omega_ref_rad_s * kRadSToRpm)
+       << ',' << format_number(w.id_A) << ',' << format_number(w.iq_A) << ',' << format_number(w.ix_A) << ','
+       << format_number(w.iy_A) << ',' << format_number(w.id_ref_A) << ',' << format_number(w.ud_V) << ','
+       << format_number(w.uq_V) << ',' << format_number(w.u_dq_cmd_V) << ',' << format_number(w.u_limit_V) << ','
+       << (w.voltage_limited ? 1 : 0) << ',' << format_number(w.Po_Pa * 1e-6) << ',' << format_number(w.TL_Nm)
+       << ',' << format_number(w.Te_Nm);
+    for (double d : w.duty) os << ',' << format_number(d);
+    os << ',' << format_number(w.ym_omega_rad_s * kRadSToRpm) << ',' << format_number(w.s2) << ','
+       << format_number(w.eps2) << ',' << format_number(w.gam2) << '\n';
+  }
+}
+
+}  // namespace fuelpump::sim

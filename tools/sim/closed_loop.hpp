@@ -1,0 +1,68 @@
+#pragma once
+// One closed-loop run in one process: the float32 control core against the
+// double-precision plant emulator, lockstep at the PWM rate. The HIL over the
+// bus reproduces exactly this loop with the two sides in two processes.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fuelpump/core/drive.hpp"
+#include "fuelpump/design/preview_design.hpp"
+#include "fuelpump/plant/plant.hpp"
+#include "metrics.hpp"
+#include "scenario.hpp"
+
+namespace fuelpump::sim {
+
+using Scalar = float;  // the firmware's arithmetic
+
+struct RunOptions {
+  core::ControllerKind controller = core::ControllerKind::kPasmc;
+  double preview_ms = 2.0;               // l_y
+  design::DesignSpec design{};           // weights; slow period and preview set from the drive
+  core::DriveConfig<Scalar> drive{};     // everything else of the firmware
+  plant::PlantParams plant{};            // nominal plant; scenario errors are applied on top
+};
+
+// One row per PWM period.
+struct TraceRow {
+  double t_s;
+  double flow_cmd_m3_s, flow_shaped_m3_s, flowmeter_m3_s, flow_m3_s;
+  double omega_rad_s, omega_est_rad_s, omega_ref_rad_s;
+  double id_A, iq_A, ix_A, iy_A, id_ref_A;
+  double ud_V, uq_V, u_dq_cmd_V, u_limit_V;
+  bool voltage_limited;
+  double Po_Pa, TL_Nm, Te_Nm;
+  double ym_omega_rad_s, s2, eps2, gam2;  // PASMC internals (zero for the others)
+  double duty[6];
+};
+
+struct RunResult {
+  std::vector<TraceRow> rows;
+  Metrics metrics;
+  design::DesignResult design;
+  // Overshoot of the flowmeter output averaged over one gear-mesh period at
+  // the step's target speed: the step response without the steady flow
+  // ripple (which the plain overshoot_pct includes). Null without a step.
+  std::optional<double> ripple_free_overshoot_pct;
+  std::uint64_t duty_clamps = 0;
+  double max_abs_current_A = 0.0;  // largest phase current amplitude |i_dq|
+};
+
+const char* controller_name(core::ControllerKind k);
+core::ControllerKind parse_controller(const std::string& name);  // throws std::invalid_argument
+
+// Builds the firmware configuration: design gains for the drive's slow period and l_y.
+core::DriveConfig<Scalar> make_drive_config(const RunOptions& opt, design::DesignResult* design_out);
+
+RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt);
+
+// Largest excursion beyond the step target of the flowmeter output averaged
+// over window_s, in % of the step; rows sampled every period_s.
+std::optional<double> moving_average_overshoot_pct(const std::vector<TraceRow>& rows, const StepSpec& st,
+                                                   double window_s, double period_s);
+
+// CSV with the columns tools/plot_case.py reads (header + one row per period).
+void write_trace_csv(std::ostream& os, const RunResult& r, const std::string& controller);
+
+}  // namespace fuelpump::sim
