@@ -21,6 +21,15 @@ plant::PlantParams apply_errors(plant::PlantParams p, const PlantErrors& e) {
 }
 }  // namespace
 
+core::SensorInputs<Scalar> to_firmware(const plant::SensorSample& s) {
+  core::SensorInputs<Scalar> in{};
+  for (std::size_t i = 0; i < 6; ++i) in.i_phase_A[i] = static_cast<Scalar>(s.i_phase_A[i]);
+  in.theta_m_rad = static_cast<Scalar>(s.theta_m_rad);
+  in.vdc_V = static_cast<Scalar>(s.vdc_V);
+  in.flowmeter_m3_s = static_cast<Scalar>(s.flowmeter_m3_s);
+  return in;
+}
+
 std::optional<double> moving_average_overshoot_pct(const std::vector<TraceRow>& rows, const StepSpec& st,
                                                    double window_s, double period_s) {
   const auto n = static_cast<std::size_t>(std::max(1L, std::lround(window_s / period_s)));
@@ -58,7 +67,11 @@ core::DriveConfig<Scalar> make_drive_config(const RunOptions& opt, design::Desig
   core::DriveConfig<Scalar> cfg = opt.drive;
   cfg.controller = opt.controller;
   design::DesignSpec spec = opt.design;
-  spec.slow_period_s = static_cast<double>(cfg.slow_period_s());
+  // The slow period in double from the PWM frequency (20 kHz / 10 = 0.5 ms exactly):
+  // the float period would give gains that differ in the last bits from the
+  // checked-in design the target builds use.
+  const double pwm_hz = std::round(1.0 / static_cast<double>(cfg.pwm_period_s));
+  spec.slow_period_s = static_cast<double>(cfg.slow_divider) / pwm_hz;
   spec.preview_s = opt.preview_ms * 1e-3;
   const design::DesignResult d = design::design_preview_servo(spec);
   cfg.preview = design::to_firmware_gains<Scalar>(d, spec);
@@ -76,12 +89,7 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
 
   core::Drive<Scalar> drive;
   drive.configure(cfg);
-  {
-    const plant::PlantOutputs o = plant.outputs();
-    drive.reset_steady(static_cast<Scalar>(sc.start_flow_m3_s), static_cast<Scalar>(plant.state().theta_m_rad),
-                       static_cast<Scalar>(plant.state().iq_A), static_cast<Scalar>(o.TL_Nm),
-                       static_cast<Scalar>(pp.inverter.vdc_V));
-  }
+  drive.reset_steady(static_cast<Scalar>(sc.start_flow_m3_s), to_firmware(plant.sample()));
 
   const double tf = plant.pwm_period_s();
   const double preview_s = static_cast<double>(drive.preview_steps()) * static_cast<double>(cfg.slow_period_s());
@@ -96,15 +104,12 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
     const double t = s.t_s;
     const double raw = sc.flow_command_m3_s(t);
 
-    core::SensorInputs<Scalar> in{};
-    for (int i = 0; i < 6; ++i) in.i_phase_A[i] = static_cast<Scalar>(s.i_phase_A[static_cast<std::size_t>(i)]);
-    in.theta_m_rad = static_cast<Scalar>(s.theta_m_rad);
-    in.vdc_V = static_cast<Scalar>(s.vdc_V);
-    in.flowmeter_m3_s = static_cast<Scalar>(s.flowmeter_m3_s);
+    const core::SensorInputs<Scalar> in = to_firmware(s);
     const core::DriveCommand<Scalar> cmd{static_cast<Scalar>(sc.flow_command_m3_s(t + preview_s)), true};
     core::DriveOutput<Scalar> out{};
     drive.step(in, cmd, out);
     const core::DriveTelemetry<Scalar>& tel = drive.telemetry();
+    if (opt.on_step) opt.on_step(in, cmd, out, tel);
 
     const plant::PlantOutputs po = plant.outputs();
     TraceRow row{};

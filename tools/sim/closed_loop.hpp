@@ -2,6 +2,7 @@
 // One closed-loop run in one process: the float32 control core against the
 // double-precision plant emulator, lockstep at the PWM rate. The HIL over the
 // bus reproduces exactly this loop with the two sides in two processes.
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,12 +17,18 @@ namespace fuelpump::sim {
 
 using Scalar = float;  // the firmware's arithmetic
 
+// Called once per PWM period with what the firmware saw and answered (PIL
+// traces, HIL comparisons). Never called when empty.
+using StepObserver = std::function<void(const core::SensorInputs<Scalar>&, const core::DriveCommand<Scalar>&,
+                                        const core::DriveOutput<Scalar>&, const core::DriveTelemetry<Scalar>&)>;
+
 struct RunOptions {
   core::ControllerKind controller = core::ControllerKind::kPasmc;
   double preview_ms = 2.0;               // l_y
   design::DesignSpec design{};           // weights; slow period and preview set from the drive
   core::DriveConfig<Scalar> drive{};     // everything else of the firmware
   plant::PlantParams plant{};            // nominal plant; scenario errors are applied on top
+  StepObserver on_step{};
 };
 
 // One row per PWM period.
@@ -56,6 +63,9 @@ core::ControllerKind parse_controller(const std::string& name);  // throws std::
 core::DriveConfig<Scalar> make_drive_config(const RunOptions& opt, design::DesignResult* design_out);
 
 RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt);
+
+// What the firmware sees of a plant sample: float32, as on the bus.
+core::SensorInputs<Scalar> to_firmware(const plant::SensorSample& s);
 
 // Largest excursion beyond the step target of the flowmeter output averaged
 // over window_s, in % of the step; rows sampled every period_s.

@@ -95,32 +95,32 @@ class Drive {
     pi_.configure(c.pi, c.pwm_period_s, ts);
   }
 
-  // Start as if the drive had been running in steady state at this flow
-  // (the simulator's start; on hardware the drive starts from standstill).
-  void reset_steady(T flow_m3_s, T theta_m_rad, T iq_A, T load_torque_Nm, T vdc_V) {
+  // Start as if the drive had been running in steady state at the commanded
+  // flow: from the first sensor sample alone (the measured currents and angle,
+  // the load taken as what holds the speed), so the firmware starts the same
+  // way in one process, over the bus and on the MCU.
+  void reset_steady(T flow_m3_s, const SensorInputs<T>& s) {
     const MotorModel<T>& m = cfg_.motor;
     ref_.reset(flow_m3_s);
     const T omega = map_.speed_rad_s(flow_m3_s);
-    const T known_accel = (m.torque_constant_Nm_A() * iq_A - m.B_Nms * omega) / m.J_kgm2;
-    observer_.reset(theta_m_rad, omega, -load_torque_Nm / m.J_kgm2);
-    (void)known_accel;
+    const Vsd<T> iv = vsd_from_phases(s.i_phase_A);
+    const Dq<T> idq = park(iv.alpha, iv.beta, sin_cos(wrap_two_pi(m.pole_pairs * s.theta_m_rad)));
+    const T load_Nm = m.torque_constant_Nm_A() * idq.q - m.B_Nms * omega;
+    observer_.reset(s.theta_m_rad, omega, -load_Nm / m.J_kgm2);
     fw_.reset();
-    const T vlim = vdc_V * Const<T>::inv_sqrt3 * cfg_.limits.modulation_margin;
-    id_ref_ = fw_.update(m, cfg_.limits, cfg_.fw, omega, iq_A, T(0), vlim, T(0));
+    const T vlim = s.vdc_V * Const<T>::inv_sqrt3 * cfg_.limits.modulation_margin;
+    id_ref_ = fw_.update(m, cfg_.limits, cfg_.fw, omega, idq.q, T(0), vlim, T(0));
     const T we = m.pole_pairs * omega;
-    const T ud0 = m.R_ohm * id_ref_ - we * m.L_H * iq_A;
-    const T uq0 = m.R_ohm * iq_A + we * m.L_H * id_ref_ + we * m.psi_Wb;
+    const T ud0 = m.R_ohm * id_ref_ - we * m.L_H * idq.q;
+    const T uq0 = m.R_ohm * idq.q + we * m.L_H * id_ref_ + we * m.psi_Wb;
     pasmc_.reset(id_ref_, omega, T(0));
     smc_.reset();
-    pi_.reset(iq_A, ud0, uq0);
+    pi_.reset(idq.q, ud0, uq0);
     xy_int_[0] = xy_int_[1] = T(0);
     u_demand_sum_ = T(0);
     iq_sum_ = T(0);
     tick_ = 0;
-    ReferenceWindow<T> w;
-    ref_.window(w);
-    window_ = w;
-    pending_flow_ = flow_m3_s;
+    ref_.window(window_);
   }
 
   void step(const SensorInputs<T>& s, const DriveCommand<T>& cmd, DriveOutput<T>& out) {
@@ -197,7 +197,6 @@ class Drive {
     tel_ = DriveTelemetry<T>{idq.d, idq.q, iv.x, iv.y, mech.omega_rad_s, mech.accel_rad_s2, mech.load_torque_Nm,
                              id_ref_, window_.omega_rad_s[0], window_.shaped_now_m3_s, u.ud_V, u.uq_V, ux, uy,
                              u.demand_V, in.u_limit_V, u.limited, clamped, slow_tick};
-    (void)pending_flow_;
   }
 
   const DriveTelemetry<T>& telemetry() const { return tel_; }
@@ -241,7 +240,6 @@ class Drive {
   T id_ref_{};
   T u_demand_sum_{};
   T iq_sum_{};
-  T pending_flow_{};
   std::uint32_t tick_ = 0;
   DriveTelemetry<T> tel_{};
 };
