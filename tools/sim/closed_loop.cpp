@@ -79,11 +79,98 @@ core::DriveConfig<Scalar> make_drive_config(const RunOptions& opt, design::Desig
   return cfg;
 }
 
+PlantRecord plant_record(const plant::Plant& p) {
+  const plant::PlantOutputs po = p.outputs();
+  const plant::PlantState& st = p.state();
+  return {st.t_s, st.flowmeter_m3_s, po.Qout_m3_s, st.omega_m_rad_s, st.id_A, st.iq_A, st.ix_A, st.iy_A,
+          po.Po_Pa, po.TL_Nm, po.Te_Nm};
+}
+
+FirmwareRecord firmware_record(const core::Drive<Scalar>& drive, const core::DriveOutput<Scalar>& out) {
+  const core::DriveTelemetry<Scalar>& tel = drive.telemetry();
+  FirmwareRecord f{};
+  f.omega_est_rad_s = tel.omega_rad_s;
+  f.omega_ref_rad_s = tel.omega_ref_rad_s;
+  f.id_ref_A = tel.id_ref_A;
+  f.ud_V = tel.ud_V;
+  f.uq_V = tel.uq_V;
+  f.u_demand_V = tel.u_demand_V;
+  f.u_limit_V = tel.u_limit_V;
+  f.voltage_limited = tel.voltage_limited;
+  if (drive.config().controller == core::ControllerKind::kPasmc) {
+    const core::PasmcTelemetry<Scalar> pt = drive.pasmc_telemetry();
+    f.ym_omega_rad_s = pt.ym_omega_rad_s;
+    f.s2 = pt.s2;
+    f.eps2 = pt.eps2;
+    f.gam2 = pt.gam2;
+  }
+  for (int i = 0; i < 6; ++i) f.duty[i] = out.duty[i];
+  return f;
+}
+
+TraceRow make_row(const PlantRecord& p, const FirmwareRecord& f, double flow_cmd_m3_s, double flow_shaped_m3_s) {
+  TraceRow row{};
+  row.t_s = p.t_s;
+  row.flow_cmd_m3_s = flow_cmd_m3_s;
+  row.flow_shaped_m3_s = flow_shaped_m3_s;
+  row.flowmeter_m3_s = p.flowmeter_m3_s;
+  row.flow_m3_s = p.flow_m3_s;
+  row.omega_rad_s = p.omega_rad_s;
+  row.omega_est_rad_s = static_cast<double>(f.omega_est_rad_s);
+  row.omega_ref_rad_s = static_cast<double>(f.omega_ref_rad_s);
+  row.id_A = p.id_A;
+  row.iq_A = p.iq_A;
+  row.ix_A = p.ix_A;
+  row.iy_A = p.iy_A;
+  row.id_ref_A = static_cast<double>(f.id_ref_A);
+  row.ud_V = static_cast<double>(f.ud_V);
+  row.uq_V = static_cast<double>(f.uq_V);
+  row.u_dq_cmd_V = static_cast<double>(f.u_demand_V);
+  row.u_limit_V = static_cast<double>(f.u_limit_V);
+  row.voltage_limited = f.voltage_limited;
+  row.Po_Pa = p.Po_Pa;
+  row.TL_Nm = p.TL_Nm;
+  row.Te_Nm = p.Te_Nm;
+  row.ym_omega_rad_s = static_cast<double>(f.ym_omega_rad_s);
+  row.s2 = static_cast<double>(f.s2);
+  row.eps2 = static_cast<double>(f.eps2);
+  row.gam2 = static_cast<double>(f.gam2);
+  for (int i = 0; i < 6; ++i) row.duty[i] = static_cast<double>(f.duty[i]);
+  return row;
+}
+
+void finish_result(RunResult& res, const Scenario& sc, const plant::PlantParams& pp) {
+  Trace tr;
+  for (const TraceRow& row : res.rows) {
+    tr.t_s.push_back(row.t_s);
+    tr.flow_shaped_m3_s.push_back(row.flow_shaped_m3_s);
+    tr.flowmeter_m3_s.push_back(row.flowmeter_m3_s);
+    tr.iq_A.push_back(row.iq_A);
+    tr.u_dq_cmd_V.push_back(row.u_dq_cmd_V);
+    tr.u_limit_V.push_back(row.u_limit_V);
+    tr.voltage_limited.push_back(row.voltage_limited);
+    res.max_abs_current_A = std::fmax(res.max_abs_current_A, std::hypot(row.id_A, row.iq_A));
+  }
+  res.metrics = compute_metrics(tr, sc.metrics);
+  if (sc.metrics.step) {
+    const StepSpec& st = *sc.metrics.step;
+    const double omega = plant::speed_for_flow_rad_s(pp, st.to_m3_s);
+    const double mesh_period_s = 2.0 * kPi / (static_cast<double>(pp.pump.teeth) * omega);
+    res.ripple_free_overshoot_pct =
+        moving_average_overshoot_pct(res.rows, st, mesh_period_s, 1.0 / pp.inverter.f_pwm_Hz);
+  }
+}
+
+plant::PlantParams scenario_plant(const Scenario& sc, const RunOptions& opt, const core::DriveConfig<Scalar>& cfg) {
+  plant::PlantParams pp = apply_errors(opt.plant, sc.plant_errors);
+  pp.inverter.f_pwm_Hz = 1.0 / static_cast<double>(cfg.pwm_period_s);
+  return pp;
+}
+
 RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
   RunResult res;
   const core::DriveConfig<Scalar> cfg = make_drive_config(opt, &res.design);
-  plant::PlantParams pp = apply_errors(opt.plant, sc.plant_errors);
-  pp.inverter.f_pwm_Hz = 1.0 / static_cast<double>(cfg.pwm_period_s);
+  const plant::PlantParams pp = scenario_plant(sc, opt, cfg);
   plant::Plant plant(pp);
   plant.reset_steady(sc.start_flow_m3_s);
 
@@ -94,80 +181,27 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
   const double tf = plant.pwm_period_s();
   const double preview_s = static_cast<double>(drive.preview_steps()) * static_cast<double>(cfg.slow_period_s());
   const auto steps = static_cast<std::size_t>(std::llround(sc.duration_s / tf));
-  const double shaping_pole = std::exp(-tf / static_cast<double>(cfg.shaping_time_constant_s));
-  double shaped = sc.start_flow_m3_s;  // the metrics' reference: exact first-order response
+  ShapedReference shaped(sc.start_flow_m3_s, tf, static_cast<double>(cfg.shaping_time_constant_s));
 
   res.rows.reserve(steps + 1);
-  Trace tr;
   for (std::size_t k = 0; k <= steps; ++k) {
     const plant::SensorSample s = plant.sample();
-    const double t = s.t_s;
-    const double raw = sc.flow_command_m3_s(t);
-
+    const double raw = sc.flow_command_m3_s(s.t_s);
     const core::SensorInputs<Scalar> in = to_firmware(s);
-    const core::DriveCommand<Scalar> cmd{static_cast<Scalar>(sc.flow_command_m3_s(t + preview_s)), true};
+    const core::DriveCommand<Scalar> cmd{static_cast<Scalar>(sc.flow_command_m3_s(s.t_s + preview_s)), true};
     core::DriveOutput<Scalar> out{};
     drive.step(in, cmd, out);
-    const core::DriveTelemetry<Scalar>& tel = drive.telemetry();
-    if (opt.on_step) opt.on_step(in, cmd, out, tel);
-
-    const plant::PlantOutputs po = plant.outputs();
-    TraceRow row{};
-    row.t_s = t;
-    row.flow_cmd_m3_s = raw;
-    row.flow_shaped_m3_s = shaped;
-    row.flowmeter_m3_s = plant.state().flowmeter_m3_s;
-    row.flow_m3_s = po.Qout_m3_s;
-    row.omega_rad_s = plant.state().omega_m_rad_s;
-    row.omega_est_rad_s = static_cast<double>(tel.omega_rad_s);
-    row.omega_ref_rad_s = static_cast<double>(tel.omega_ref_rad_s);
-    row.id_A = plant.state().id_A;
-    row.iq_A = plant.state().iq_A;
-    row.ix_A = plant.state().ix_A;
-    row.iy_A = plant.state().iy_A;
-    row.id_ref_A = static_cast<double>(tel.id_ref_A);
-    row.ud_V = static_cast<double>(tel.ud_V);
-    row.uq_V = static_cast<double>(tel.uq_V);
-    row.u_dq_cmd_V = static_cast<double>(tel.u_demand_V);
-    row.u_limit_V = static_cast<double>(tel.u_limit_V);
-    row.voltage_limited = tel.voltage_limited;
-    row.Po_Pa = po.Po_Pa;
-    row.TL_Nm = po.TL_Nm;
-    row.Te_Nm = po.Te_Nm;
-    if (opt.controller == core::ControllerKind::kPasmc) {
-      const core::PasmcTelemetry<Scalar> pt = drive.pasmc_telemetry();
-      row.ym_omega_rad_s = static_cast<double>(pt.ym_omega_rad_s);
-      row.s2 = static_cast<double>(pt.s2);
-      row.eps2 = static_cast<double>(pt.eps2);
-      row.gam2 = static_cast<double>(pt.gam2);
-    }
-    for (int i = 0; i < 6; ++i) row.duty[i] = static_cast<double>(out.duty[i]);
-    res.rows.push_back(row);
-    res.max_abs_current_A = std::fmax(res.max_abs_current_A, std::hypot(row.id_A, row.iq_A));
-
-    tr.t_s.push_back(t);
-    tr.flow_shaped_m3_s.push_back(shaped);
-    tr.flowmeter_m3_s.push_back(row.flowmeter_m3_s);
-    tr.iq_A.push_back(row.iq_A);
-    tr.u_dq_cmd_V.push_back(row.u_dq_cmd_V);
-    tr.u_limit_V.push_back(row.u_limit_V);
-    tr.voltage_limited.push_back(row.voltage_limited);
-
+    if (opt.on_step) opt.on_step(in, cmd, out, drive.telemetry());
+    res.rows.push_back(make_row(plant_record(plant), firmware_record(drive, out), raw, shaped.value()));
     if (k == steps) break;
     plant::InverterCommand ic;
     for (std::size_t i = 0; i < 6; ++i) ic.duty[i] = static_cast<double>(out.duty[i]);
     ic.enable = out.enable;
     plant.step(ic);
-    shaped = shaping_pole * shaped + (1.0 - shaping_pole) * raw;
+    shaped.advance(raw);
   }
   res.duty_clamps = plant.counters().duty_clamps;
-  res.metrics = compute_metrics(tr, sc.metrics);
-  if (sc.metrics.step) {
-    const StepSpec& st = *sc.metrics.step;
-    const double omega = plant::speed_for_flow_rad_s(pp, st.to_m3_s);
-    const double mesh_period_s = 2.0 * kPi / (static_cast<double>(pp.pump.teeth) * omega);
-    res.ripple_free_overshoot_pct = moving_average_overshoot_pct(res.rows, st, mesh_period_s, tf);
-  }
+  finish_result(res, sc, pp);
   return res;
 }
 

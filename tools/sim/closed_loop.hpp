@@ -2,6 +2,7 @@
 // One closed-loop run in one process: the float32 control core against the
 // double-precision plant emulator, lockstep at the PWM rate. The HIL over the
 // bus reproduces exactly this loop with the two sides in two processes.
+#include <cmath>
 #include <functional>
 #include <optional>
 #include <string>
@@ -55,6 +56,42 @@ struct RunResult {
   std::uint64_t duty_clamps = 0;
   double max_abs_current_A = 0.0;  // largest phase current amplitude |i_dq|
 };
+
+// The plant's side of one row (what the plant emulator knows), and the
+// firmware's side (what the drive knows). The in-process loop and the HIL
+// report (which gets the two from two processes) build rows from the same two.
+struct PlantRecord {
+  double t_s, flowmeter_m3_s, flow_m3_s, omega_rad_s, id_A, iq_A, ix_A, iy_A, Po_Pa, TL_Nm, Te_Nm;
+};
+struct FirmwareRecord {
+  Scalar omega_est_rad_s, omega_ref_rad_s, id_ref_A, ud_V, uq_V, u_demand_V, u_limit_V;
+  bool voltage_limited;
+  Scalar ym_omega_rad_s, s2, eps2, gam2;
+  Scalar duty[6];
+};
+PlantRecord plant_record(const plant::Plant& p);
+FirmwareRecord firmware_record(const core::Drive<Scalar>& drive, const core::DriveOutput<Scalar>& out);
+TraceRow make_row(const PlantRecord& p, const FirmwareRecord& f, double flow_cmd_m3_s, double flow_shaped_m3_s);
+
+// The metrics' reference: the exact first-order response of the raw command
+// held over each PWM period (sampled at the period's start).
+class ShapedReference {
+ public:
+  ShapedReference(double start_m3_s, double period_s, double time_constant_s)
+      : value_(start_m3_s), pole_(std::exp(-period_s / time_constant_s)) {}
+  double value() const { return value_; }
+  void advance(double raw_m3_s) { value_ = pole_ * value_ + (1.0 - pole_) * raw_m3_s; }
+
+ private:
+  double value_;
+  double pole_;
+};
+
+// Metrics, peak current and ripple-free overshoot of the rows of a run.
+void finish_result(RunResult& res, const Scenario& sc, const plant::PlantParams& pp);
+
+// The plant of a scenario: the options' nominal plant with the scenario's errors.
+plant::PlantParams scenario_plant(const Scenario& sc, const RunOptions& opt, const core::DriveConfig<Scalar>& cfg);
 
 const char* controller_name(core::ControllerKind k);
 core::ControllerKind parse_controller(const std::string& name);  // throws std::invalid_argument
