@@ -20,6 +20,8 @@ constexpr int kExitBadInput = 2;  // bad arguments, CSV or parameter file
 
 const char* const kUsage =
     "usage: fuelpump-plant --replay IN.csv --out OUT.csv [--params FILE] [--start-flow-lpm X]\n"
+    "       fuelpump-plant --bus BUS (--case ID | --scenario FILE) [--mode lockstep|realtime] ...\n"
+    "                      (the emulator process of the HIL rig: see plant_bus.cpp, README)\n"
     "\n"
     "  --replay IN.csv       per-PWM-period inputs; header 't_s,d_a1,d_b1,d_c1,d_a2,d_b2,d_c2'\n"
     "                        (duties, clamped to [0,1]) or 't_s,ud_V,uq_V,ux_V,uy_V' (voltages\n"
@@ -39,8 +41,13 @@ int usage_error(const std::string& what) {
 
 }  // namespace
 
+int plant_bus_main(int argc, char** argv);  // plant_bus.cpp: the emulator process on the HIL bus
+
 int main(int argc, char** argv) {
   using namespace fuelpump::plant;
+  for (int i = 1; i < argc; ++i) {
+    if (std::string(argv[i]) == "--bus") return plant_bus_main(argc, argv);
+  }
   std::string in_path, out_path, params_path;
   std::optional<double> start_flow_lpm;
   bool print_params = false;

@@ -18,10 +18,11 @@ target_compile_features(fuelpump_metrics PUBLIC cxx_std_17)
 
 # The closed loop in one process: float32 control core against the plant emulator.
 add_library(fuelpump_closed_loop STATIC closed_loop.cpp)
-target_include_directories(fuelpump_closed_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(fuelpump_closed_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
+  PRIVATE ${PROJECT_SOURCE_DIR}/tools/hil_rig)
 target_link_libraries(fuelpump_closed_loop
   PUBLIC fuelpump_core fuelpump_plant fuelpump_design fuelpump_metrics fuelpump_scenario
-  PRIVATE fuelpump_warnings)
+  PRIVATE fuelpump_hal fuelpump_warnings)
 
 add_executable(fuelpump-sim main.cpp)
 target_link_libraries(fuelpump-sim PRIVATE fuelpump_closed_loop fuelpump_warnings)

@@ -1,5 +1,7 @@
 #include "closed_loop.hpp"
 
+#include "fcc_link.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <ostream>
@@ -163,7 +165,8 @@ void finish_result(RunResult& res, const Scenario& sc, const plant::PlantParams&
 
 plant::PlantParams scenario_plant(const Scenario& sc, const RunOptions& opt, const core::DriveConfig<Scalar>& cfg) {
   plant::PlantParams pp = apply_errors(opt.plant, sc.plant_errors);
-  pp.inverter.f_pwm_Hz = 1.0 / static_cast<double>(cfg.pwm_period_s);
+  // whole hertz: the firmware's float period (4.99999987e-05 s) is not the plant's
+  pp.inverter.f_pwm_Hz = std::round(1.0 / static_cast<double>(cfg.pwm_period_s));
   return pp;
 }
 
@@ -174,12 +177,16 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
   plant::Plant plant(pp);
   plant.reset_steady(sc.start_flow_m3_s);
 
+  // The preview horizon in double, as the engine controller sends it; commands
+  // reach the drive rounded as the FuelCommand frame carries them.
+  const double pwm_hz = std::round(1.0 / static_cast<double>(cfg.pwm_period_s));
+  const double preview_s = static_cast<double>(res.design.preview_steps) * static_cast<double>(cfg.slow_divider) / pwm_hz;
   core::Drive<Scalar> drive;
   drive.configure(cfg);
-  drive.reset_steady(static_cast<Scalar>(sc.start_flow_m3_s), to_firmware(plant.sample()));
+  drive.reset_steady(hil::flow_seen_by_firmware_m3_s(sc.flow_command_m3_s(preview_s), preview_s),
+                     to_firmware(plant.sample()));
 
   const double tf = plant.pwm_period_s();
-  const double preview_s = static_cast<double>(drive.preview_steps()) * static_cast<double>(cfg.slow_period_s());
   const auto steps = static_cast<std::size_t>(std::llround(sc.duration_s / tf));
   ShapedReference shaped(sc.start_flow_m3_s, tf, static_cast<double>(cfg.shaping_time_constant_s));
 
@@ -188,7 +195,8 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
     const plant::SensorSample s = plant.sample();
     const double raw = sc.flow_command_m3_s(s.t_s);
     const core::SensorInputs<Scalar> in = to_firmware(s);
-    const core::DriveCommand<Scalar> cmd{static_cast<Scalar>(sc.flow_command_m3_s(s.t_s + preview_s)), true};
+    const core::DriveCommand<Scalar> cmd{
+        hil::flow_seen_by_firmware_m3_s(sc.flow_command_m3_s(s.t_s + preview_s), preview_s), true};
     core::DriveOutput<Scalar> out{};
     drive.step(in, cmd, out);
     if (opt.on_step) opt.on_step(in, cmd, out, drive.telemetry());
@@ -203,6 +211,17 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
   res.duty_clamps = plant.counters().duty_clamps;
   finish_result(res, sc, pp);
   return res;
+}
+
+std::string run_json(const RunResult& r, const std::string& case_id, const std::string& scenario_name,
+                     const std::string& controller) {
+  const double preview_ms = static_cast<double>(r.design.preview_steps) * 0.5;  // slow period 0.5 ms
+  return metrics_json(r.metrics, case_id, controller, preview_ms,
+                      {{"scenario", scenario_name},
+                       {"overshoot_ripple_free_pct", r.ripple_free_overshoot_pct},
+                       {"duty_clamps", static_cast<unsigned long long>(r.duty_clamps)},
+                       {"peak_current_A", r.max_abs_current_A},
+                       {"riccati_residual", r.design.riccati_residual}});
 }
 
 void write_trace_csv(std::ostream& os, const RunResult& r, const std::string& controller) {

@@ -109,6 +109,10 @@ core::SensorInputs<Scalar> to_firmware(const plant::SensorSample& s);
 std::optional<double> moving_average_overshoot_pct(const std::vector<TraceRow>& rows, const StepSpec& st,
                                                    double window_s, double period_s);
 
+// The --json object of fuelpump-sim (and of tools/hil's metrics.json).
+std::string run_json(const RunResult& r, const std::string& case_id, const std::string& scenario_name,
+                     const std::string& controller);
+
 // CSV with the columns tools/plot_case.py reads (header + one row per period).
 void write_trace_csv(std::ostream& os, const RunResult& r, const std::string& controller);
 

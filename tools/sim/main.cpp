@@ -223,13 +223,7 @@ int main(int argc, char** argv) {
       fs::write_trace_csv(os, r, ctrl);
     }
     if (json) {
-      std::cout << fs::metrics_json(r.metrics, case_id.empty() ? sc.name : case_id, ctrl, preview_ms,
-                                    {{"scenario", sc.name},
-                                     {"overshoot_ripple_free_pct", r.ripple_free_overshoot_pct},
-                                     {"duty_clamps", static_cast<unsigned long long>(r.duty_clamps)},
-                                     {"peak_current_A", r.max_abs_current_A},
-                                     {"riccati_residual", r.design.riccati_residual}})
-                << "\n";
+      std::cout << fs::run_json(r, case_id.empty() ? sc.name : case_id, sc.name, ctrl) << "\n";
     } else {
       print_summary(sc, ctrl, preview_ms, r);
     }

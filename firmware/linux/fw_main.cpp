@@ -1,0 +1,154 @@
+// fuelpump-fw: the firmware on the Linux HAL. It reacts to frames: every
+// SensorFrame runs one current-loop step (the slow loop every 10th) and is
+// answered by a PwmCommand; FuelCommand/DriveControl come from the engine
+// controller; telemetry goes back every 10 ms. Lockstep or real time is the
+// engine controller's choice (DriveControl.lockstep); see firmware_app.hpp.
+//
+//   fuelpump-fw --bus BUS [--bus-log FILE] [--step-log FILE] [--max-steps N] [--quiet]
+//
+// --step-log writes, at exit, one CSV row per drive step (firmware_step_log.hpp
+// columns) for tools/hil's report; rows are kept in memory while running
+// (--max-steps of them, default 2e6) so the loop does no file I/O.
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "fuelpump/app/firmware_app.hpp"
+#include "fuelpump/hal/bus_factory.hpp"
+#include "fuelpump/hal/candump_log.hpp"
+#include "firmware_step_log.hpp"
+#include "fuelpump_preview_gains_default.hpp"
+
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+void on_signal(int) { g_stop = 1; }
+
+std::uint64_t monotonic_us() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000U + static_cast<std::uint64_t>(ts.tv_nsec) / 1000U;
+}
+
+class BusOutbox final : public fuelpump::app::Outbox {
+ public:
+  explicit BusOutbox(fuelpump::hal::Bus& bus) : bus_(bus) {}
+  void send(const fuelpump::hal::CanFrame& f) override {
+    if (!bus_.send(f)) ++failed;
+  }
+  std::uint64_t failed = 0;
+
+ private:
+  fuelpump::hal::Bus& bus_;
+};
+
+int usage(const char* why) {
+  std::fprintf(stderr,
+               "fuelpump-fw: %s\nusage: fuelpump-fw --bus BUS [--bus-log FILE] [--step-log FILE] [--max-steps N] "
+               "[--quiet]\n  BUS: %s\n",
+               why, fuelpump::hal::kBusSpecSyntax);
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  namespace fa = fuelpump::app;
+  namespace fh = fuelpump::hal;
+  std::string bus_spec;
+  std::string bus_log;
+  std::string step_log;
+  std::size_t max_steps = 2000000;
+  bool quiet = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&]() -> std::string { return i + 1 < argc ? argv[++i] : std::string(); };
+    if (a == "--bus") {
+      bus_spec = value();
+    } else if (a == "--bus-log") {
+      bus_log = value();
+    } else if (a == "--step-log") {
+      step_log = value();
+    } else if (a == "--max-steps") {
+      char* end = nullptr;
+      const std::string v = value();
+      max_steps = std::strtoull(v.c_str(), &end, 10);
+      if (v.empty() || *end != '\0' || max_steps == 0) return usage("--max-steps takes a positive integer");
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else {
+      return usage(("unknown argument '" + a + "'").c_str());
+    }
+  }
+  if (bus_spec.empty()) return usage("--bus is required");
+
+  fh::BusOptions opt;
+  opt.rx_ids.assign(std::begin(fuelpump::protocol::kFirmwareRxIds), std::end(fuelpump::protocol::kFirmwareRxIds));
+  fh::BusOpenResult opened = fh::make_bus(bus_spec, opt);
+  if (!opened) {
+    std::fprintf(stderr, "fuelpump-fw: %s\n", opened.error.c_str());
+    return 1;
+  }
+  std::unique_ptr<fh::CandumpWriter> log;
+  std::unique_ptr<fh::LoggingBus> logging;
+  fh::Bus* bus = opened.bus.get();
+  if (!bus_log.empty()) {
+    std::string err;
+    const std::string iface = bus_spec.rfind("socketcan:", 0) == 0 ? bus_spec.substr(10) : "udp0";
+    log = fh::CandumpWriter::open(bus_log, iface, &err);
+    if (!log) {
+      std::fprintf(stderr, "fuelpump-fw: %s\n", err.c_str());
+      return 1;
+    }
+    logging = std::make_unique<fh::LoggingBus>(*bus, *log);
+    bus = logging.get();
+  }
+
+  fa::AppConfig cfg;
+  cfg.drive.preview = fuelpump::core::generated::kPreviewGainsDefault;
+  fa::FirmwareApp app;
+  app.configure(cfg);
+  BusOutbox outbox(*bus);
+  std::vector<fuelpump::fw::StepRecord> steps;
+  steps.reserve(max_steps);
+  std::signal(SIGTERM, on_signal);
+  std::signal(SIGINT, on_signal);
+  if (!quiet) std::fprintf(stderr, "fuelpump-fw: on %s, waiting for the engine controller\n", bus->name());
+
+  fh::CanFrame frames[32];
+  while (g_stop == 0) {
+    const int n = bus->receive(frames, 32, 1000);
+    if (n < 0) {
+      std::fprintf(stderr, "fuelpump-fw: receive failed: %s\n", bus->last_error());
+      return 1;
+    }
+    for (int i = 0; i < n; ++i) {
+      if (app.on_frame(frames[i], monotonic_us(), outbox) && steps.size() < max_steps) {
+        steps.push_back(fuelpump::fw::step_record(app));
+      }
+    }
+    app.poll(monotonic_us(), outbox);
+  }
+
+  const fa::AppCounters& c = app.counters();
+  if (!quiet) {
+    std::fprintf(stderr,
+                 "fuelpump-fw: %llu steps, %llu sensor frames (%llu lost, %llu repeated, %llu bad), %llu safe stops, "
+                 "%llu recoveries, %u command frames rejected, %llu send failures\n",
+                 static_cast<unsigned long long>(c.steps), static_cast<unsigned long long>(c.sensor_frames),
+                 static_cast<unsigned long long>(c.sensor_lost), static_cast<unsigned long long>(c.sensor_repeated),
+                 static_cast<unsigned long long>(c.sensor_rejected), static_cast<unsigned long long>(c.safe_stops),
+                 static_cast<unsigned long long>(c.recoveries), app.commands().rejects().total(),
+                 static_cast<unsigned long long>(outbox.failed));
+  }
+  if (log) log->flush();
+  if (!step_log.empty() && !fuelpump::fw::write_step_log(step_log, steps)) {
+    std::fprintf(stderr, "fuelpump-fw: cannot write %s\n", step_log.c_str());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,238 @@
+#include "fuelpump/hal/udp_bus.hpp"
+
+#include <arpa/inet.h>
+#include <netinet/in.h>
+#include <poll.h>
+#include <sys/socket.h>
+#include <sys/uio.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <utility>
+
+#include "linux_util.hpp"
+
+namespace fuelpump::hal {
+
+void to_datagram(const CanFrame& f, std::uint8_t (&out)[kUdpDatagramSize]) {
+  std::memset(out, 0, sizeof out);
+  out[0] = static_cast<std::uint8_t>(f.id & 0xFFU);
+  out[1] = static_cast<std::uint8_t>((f.id >> 8U) & 0xFFU);
+  out[2] = static_cast<std::uint8_t>((f.id >> 16U) & 0xFFU);
+  out[3] = static_cast<std::uint8_t>((f.id >> 24U) & 0xFFU);
+  const std::uint8_t len = f.len <= kFdMaxLen ? f.len : kFdMaxLen;
+  out[4] = len;
+  out[5] = f.fd ? static_cast<std::uint8_t>(kDatagramFlagFdf | kDatagramFlagBrs) : std::uint8_t{0};
+  std::memcpy(out + 8, f.data, len);
+}
+
+bool from_datagram(const std::uint8_t* d, std::size_t n, CanFrame* out) {
+  if (d == nullptr || out == nullptr || n != kUdpDatagramSize) return false;
+  CanFrame f{};
+  f.id = static_cast<std::uint32_t>(d[0]) | (static_cast<std::uint32_t>(d[1]) << 8U) |
+         (static_cast<std::uint32_t>(d[2]) << 16U) | (static_cast<std::uint32_t>(d[3]) << 24U);
+  f.len = d[4];
+  const std::uint8_t flags = d[5];
+  f.fd = (flags & kDatagramFlagFdf) != 0U;
+  if (f.fd) {
+    if ((flags & ~(kDatagramFlagFdf | kDatagramFlagBrs | kDatagramFlagEsi)) != 0U) return false;
+  } else if (flags != 0U) {
+    return false;
+  }
+  if (d[6] != 0U || d[7] != 0U) return false;
+  if (!is_well_formed(f)) return false;  // also rejects the RTR and error flags
+  for (std::size_t i = 8U + f.len; i < kUdpDatagramSize; ++i) {
+    if (d[i] != 0U) return false;
+  }
+  std::memcpy(f.data, d + 8, f.len);
+  *out = f;
+  return true;
+}
+
+std::unique_ptr<UdpBus> UdpBus::open(const UdpEndpoint& ep, const BusOptions& opt, std::string* error) {
+  std::string dummy;
+  std::string& err = error != nullptr ? *error : dummy;
+  const std::string where = "udp:" + ep.host + ":" + std::to_string(ep.port);
+  in_addr addr{};
+  if (::inet_pton(AF_INET, ep.host.c_str(), &addr) != 1) {
+    err = where + ": '" + ep.host + "' is not a dotted IPv4 address (e.g. 127.0.0.1)";
+    return nullptr;
+  }
+  if (opt.receive_own) {
+    err = where + ": receive_own is not supported by the UDP transport (it never echoes frames)";
+    return nullptr;
+  }
+  for (std::uint16_t p : ep.peers) {
+    if (p == 0U) {
+      err = where + ": peer port 0 is not a destination";
+      return nullptr;
+    }
+    if (ep.port != 0U && p == ep.port) {
+      err = where + ": the local port is also listed as a peer (a bus does not receive its own frames)";
+      return nullptr;
+    }
+  }
+  const int fd = ::socket(AF_INET, SOCK_DGRAM | SOCK_NONBLOCK | SOCK_CLOEXEC, 0);
+  if (fd < 0) {
+    err = detail::errno_message(where + ": socket(AF_INET, SOCK_DGRAM)", errno);
+    return nullptr;
+  }
+  const int on = 1;
+  if (::setsockopt(fd, SOL_SOCKET, SO_TIMESTAMP, &on, sizeof on) != 0) {
+    err = detail::errno_message(where + ": setsockopt(SO_TIMESTAMP)", errno);
+    ::close(fd);
+    return nullptr;
+  }
+  if (opt.rcvbuf_bytes > 0) {
+    (void)::setsockopt(fd, SOL_SOCKET, SO_RCVBUF, &opt.rcvbuf_bytes, sizeof opt.rcvbuf_bytes);  // best effort
+  }
+  sockaddr_in sa{};
+  sa.sin_family = AF_INET;
+  sa.sin_addr = addr;
+  sa.sin_port = htons(ep.port);
+  if (::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa) != 0) {
+    const int e = errno;
+    ::close(fd);
+    err = detail::errno_message(where + ": bind", e);
+    if (e == EADDRINUSE) err += " (another process, or another bus, already has this port)";
+    return nullptr;
+  }
+  socklen_t sl = sizeof sa;
+  if (::getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &sl) != 0) {
+    err = detail::errno_message(where + ": getsockname", errno);
+    ::close(fd);
+    return nullptr;
+  }
+  std::unique_ptr<UdpBus> bus(new UdpBus(fd, addr.s_addr, ntohs(sa.sin_port), ep.host, opt.rx_ids));
+  for (std::uint16_t p : ep.peers) {
+    if (!bus->add_peer(p)) {
+      err = where + ": " + bus->last_error();
+      return nullptr;
+    }
+  }
+  return bus;
+}
+
+UdpBus::UdpBus(int fd, std::uint32_t addr_be, std::uint16_t port, const std::string& host,
+               std::vector<std::uint32_t> rx_ids)
+    : fd_(fd), addr_be_(addr_be), port_(port), host_(host), rx_ids_(std::move(rx_ids)) {
+  std::sort(rx_ids_.begin(), rx_ids_.end());
+  update_name();
+}
+
+UdpBus::~UdpBus() { ::close(fd_); }
+
+void UdpBus::update_name() {
+  name_ = "udp:" + host_ + ":" + std::to_string(port_);
+  for (std::size_t i = 0; i < peers_.size(); ++i) name_ += (i == 0 ? ":" : ",") + std::to_string(peers_[i]);
+}
+
+bool UdpBus::add_peer(std::uint16_t port) {
+  if (port == 0U || port == port_) {
+    error_ = port == 0U ? "peer port 0 is not a destination"
+                        : "peer port " + std::to_string(port) + " is this bus's own port";
+    return false;
+  }
+  if (std::find(peers_.begin(), peers_.end(), port) == peers_.end()) peers_.push_back(port);
+  update_name();
+  return true;
+}
+
+int UdpBus::receive_buffer_bytes() const {
+  int v = 0;
+  socklen_t l = sizeof v;
+  return ::getsockopt(fd_, SOL_SOCKET, SO_RCVBUF, &v, &l) == 0 ? v : -1;
+}
+
+bool UdpBus::accepted(std::uint32_t id) const {
+  return rx_ids_.empty() || std::binary_search(rx_ids_.begin(), rx_ids_.end(), id);
+}
+
+bool UdpBus::send(const CanFrame& frame) {
+  if (!is_well_formed(frame)) {
+    error_ = name_ + ": send: malformed frame (identifier, length or kind)";
+    ++stats_.tx_errors;
+    return false;
+  }
+  if (peers_.empty()) {
+    error_ = name_ + ": send: no peer port (listen-only bus; give udp:HOST:PORT:PEERPORT)";
+    ++stats_.tx_errors;
+    return false;
+  }
+  std::uint8_t d[kUdpDatagramSize];
+  to_datagram(frame, d);
+  bool ok = true;
+  for (std::uint16_t p : peers_) {
+    sockaddr_in sa{};
+    sa.sin_family = AF_INET;
+    sa.sin_addr.s_addr = addr_be_;
+    sa.sin_port = htons(p);
+    for (;;) {
+      const ssize_t n = ::sendto(fd_, d, sizeof d, MSG_DONTWAIT, reinterpret_cast<sockaddr*>(&sa), sizeof sa);
+      if (n == static_cast<ssize_t>(sizeof d)) break;
+      if (n < 0 && errno == EINTR) continue;
+      // ECONNREFUSED cannot happen on an unconnected socket; EAGAIN means our own
+      // send buffer is full (the datagram is lost, as on an overloaded bus).
+      error_ = n < 0 ? detail::errno_message(name_ + ": sendto port " + std::to_string(p), errno)
+                     : name_ + ": sendto: short datagram";
+      ok = false;
+      break;
+    }
+  }
+  if (ok) {
+    ++stats_.tx_frames;
+  } else {
+    ++stats_.tx_errors;
+  }
+  return ok;
+}
+
+int UdpBus::receive(CanFrame* out, int max, int timeout_us, std::int64_t* stamps_ns) {
+  if (out == nullptr || max <= 0) return 0;
+  const std::int64_t deadline = timeout_us == 0 ? 0 : detail::deadline_after_us(timeout_us);
+  int n = 0;
+  while (n < max) {
+    std::uint8_t d[kUdpDatagramSize + 1];  // one more: an oversize datagram shows as such
+    iovec iov{d, sizeof d};
+    alignas(cmsghdr) unsigned char control[detail::kStampControlSize];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+    const ssize_t r = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    if (r < 0) {
+      if (errno == EINTR) continue;
+      if (errno == EAGAIN || errno == EWOULDBLOCK) {
+        if (n > 0 || timeout_us == 0) break;
+        const int w = detail::wait_fd(fd_, POLLIN, deadline);
+        if (w == 0) break;
+        if (w < 0) {
+          error_ = detail::errno_message(name_ + ": ppoll", errno);
+          return -1;
+        }
+        continue;
+      }
+      error_ = detail::errno_message(name_ + ": recvmsg", errno);
+      return n > 0 ? n : -1;
+    }
+    CanFrame f{};
+    if ((msg.msg_flags & MSG_TRUNC) != 0 || !from_datagram(d, static_cast<std::size_t>(r), &f)) {
+      ++stats_.rx_dropped;
+      continue;
+    }
+    if (!accepted(f.id)) {
+      ++stats_.rx_filtered;
+      continue;
+    }
+    out[n] = f;
+    if (stamps_ns != nullptr) stamps_ns[n] = detail::stamp_from_cmsg(msg);
+    ++stats_.rx_frames;
+    ++n;
+  }
+  return n;
+}
+
+}  // namespace fuelpump::hal

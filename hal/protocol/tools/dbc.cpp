@@ -1,0 +1,379 @@
+#include "dbc.hpp"
+
+#include <cctype>
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+namespace fuelpump::protocol::dbc {
+namespace {
+
+// A cursor over one statement.
+class Cursor {
+ public:
+  explicit Cursor(const std::string& s) : s_(s) {}
+
+  void skip_space() {
+    while (i_ < s_.size() && (s_[i_] == ' ' || s_[i_] == '\t' || s_[i_] == '\r' || s_[i_] == '\n')) ++i_;
+  }
+  bool at_end() {
+    skip_space();
+    return i_ >= s_.size();
+  }
+  bool peek(char c) {
+    skip_space();
+    return i_ < s_.size() && s_[i_] == c;
+  }
+  bool expect(char c) {
+    skip_space();
+    if (i_ < s_.size() && s_[i_] == c) {
+      ++i_;
+      return true;
+    }
+    return false;
+  }
+  // Identifier: letters, digits, '_'.
+  bool ident(std::string* out) {
+    skip_space();
+    const std::size_t b = i_;
+    while (i_ < s_.size() && (std::isalnum(static_cast<unsigned char>(s_[i_])) != 0 || s_[i_] == '_')) ++i_;
+    if (i_ == b) return false;
+    *out = s_.substr(b, i_ - b);
+    return true;
+  }
+  // A number as written (sign, digits, '.', exponent) and its value.
+  bool number(std::string* text, double* value) {
+    skip_space();
+    const std::size_t b = i_;
+    while (i_ < s_.size() && (std::isdigit(static_cast<unsigned char>(s_[i_])) != 0 || s_[i_] == '-' ||
+                              s_[i_] == '+' || s_[i_] == '.' || s_[i_] == 'e' || s_[i_] == 'E')) {
+      ++i_;
+    }
+    if (i_ == b) return false;
+    const std::string t = s_.substr(b, i_ - b);
+    char* end = nullptr;
+    errno = 0;
+    const double v = std::strtod(t.c_str(), &end);
+    if (end == nullptr || *end != '\0') return false;
+    if (text != nullptr) *text = t;
+    *value = v;
+    return true;
+  }
+  bool unsigned_int(unsigned long long* out) {
+    skip_space();
+    const std::size_t b = i_;
+    while (i_ < s_.size() && std::isdigit(static_cast<unsigned char>(s_[i_])) != 0) ++i_;
+    if (i_ == b) return false;
+    *out = std::strtoull(s_.substr(b, i_ - b).c_str(), nullptr, 10);
+    return true;
+  }
+  bool signed_int(long long* out) {
+    skip_space();
+    bool neg = false;
+    if (i_ < s_.size() && s_[i_] == '-') {
+      neg = true;
+      ++i_;
+    }
+    unsigned long long u = 0;
+    if (!unsigned_int(&u)) return false;
+    *out = neg ? -static_cast<long long>(u) : static_cast<long long>(u);
+    return true;
+  }
+  bool quoted(std::string* out) {
+    skip_space();
+    if (i_ >= s_.size() || s_[i_] != '"') return false;
+    ++i_;
+    std::string r;
+    while (i_ < s_.size() && s_[i_] != '"') {
+      if (s_[i_] == '\\' && i_ + 1 < s_.size()) ++i_;
+      r += s_[i_++];
+    }
+    if (i_ >= s_.size()) return false;
+    ++i_;
+    *out = r;
+    return true;
+  }
+  // Rest up to ';' (not consumed), trimmed.
+  std::string rest_until_semicolon() {
+    skip_space();
+    const std::size_t e = s_.find(';', i_);
+    std::string r = s_.substr(i_, e == std::string::npos ? std::string::npos : e - i_);
+    while (!r.empty() && (r.back() == ' ' || r.back() == '\t')) r.pop_back();
+    i_ = e == std::string::npos ? s_.size() : e;
+    return r;
+  }
+
+ private:
+  const std::string& s_;
+  std::size_t i_ = 0;
+};
+
+std::string unquote(const std::string& v) {
+  if (v.size() >= 2 && v.front() == '"' && v.back() == '"') return v.substr(1, v.size() - 2);
+  return v;
+}
+
+bool starts_with(const std::string& s, const char* p) { return s.compare(0, std::strlen(p), p) == 0; }
+
+// Statements: one per line, except CM_ strings that run over several lines.
+struct Statement {
+  std::string text;
+  int line = 0;
+};
+
+std::vector<Statement> statements(const std::string& text) {
+  std::vector<Statement> out;
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    Statement st{line, n};
+    std::size_t b = st.text.find_first_not_of(" \t\r");
+    if (b == std::string::npos) continue;
+    if (starts_with(st.text.substr(b), "CM_")) {
+      // Join until the quotes balance.
+      auto quotes = [](const std::string& s) {
+        std::size_t q = 0;
+        for (std::size_t i = 0; i < s.size(); ++i) {
+          if (s[i] == '\\') {
+            ++i;
+          } else if (s[i] == '"') {
+            ++q;
+          }
+        }
+        return q;
+      };
+      while (quotes(st.text) % 2U != 0U && std::getline(in, line)) {
+        ++n;
+        st.text += "\n" + line;
+      }
+    }
+    out.push_back(st);
+  }
+  return out;
+}
+
+Message* find_message(File& f, std::uint32_t id) {
+  for (Message& m : f.messages) {
+    if (m.id == id) return &m;
+  }
+  return nullptr;
+}
+
+Signal* find_signal(Message& m, const std::string& name) {
+  for (Signal& s : m.signals) {
+    if (s.name == name) return &s;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+const Signal* Message::signal(const std::string& n) const {
+  for (const Signal& s : signals) {
+    if (s.name == n) return &s;
+  }
+  return nullptr;
+}
+
+long long Message::attribute_int(const std::string& n, long long fallback) const {
+  const auto it = attributes.find(n);
+  if (it == attributes.end()) return fallback;
+  return std::strtoll(it->second.c_str(), nullptr, 10);
+}
+
+const Message* File::message(std::uint32_t id) const {
+  for (const Message& m : messages) {
+    if (m.id == id) return &m;
+  }
+  return nullptr;
+}
+
+const Message* File::message(const std::string& name) const {
+  for (const Message& m : messages) {
+    if (m.name == name) return &m;
+  }
+  return nullptr;
+}
+
+bool parse(const std::string& text, File* out, std::string* error) {
+  File f;
+  Message* current = nullptr;
+  std::string dummy;
+  std::string& err = error != nullptr ? *error : dummy;
+  bool in_ns = false;
+  for (const Statement& st : statements(text)) {
+    auto bad = [&](const std::string& what) {
+      err = "line " + std::to_string(st.line) + ": " + what;
+      return false;
+    };
+    // The NS_ block: indented keyword names up to the first unindented line.
+    const bool indented = !st.text.empty() && (st.text[0] == ' ' || st.text[0] == '\t');
+    if (in_ns && indented) continue;
+    in_ns = false;
+    Cursor c(st.text);
+    std::string kw;
+    if (!c.ident(&kw)) return bad("a DBC keyword expected");
+    if (kw == "NS_") {
+      in_ns = true;
+      current = nullptr;
+      continue;
+    }
+    if (kw == "VERSION") {
+      if (!c.quoted(&f.version)) return bad("VERSION needs a quoted string");
+    } else if (kw == "BU_") {
+      if (!c.expect(':')) return bad("BU_ needs ':'");
+      std::string n;
+      while (c.ident(&n)) f.nodes.push_back(Node{n, ""});
+    } else if (kw == "BO_") {
+      Message m;
+      unsigned long long id = 0, len = 0;
+      if (!c.unsigned_int(&id) || !c.ident(&m.name) || !c.expect(':') || !c.unsigned_int(&len) ||
+          !c.ident(&m.sender)) {
+        return bad("BO_ <id> <name>: <length> <sender> expected");
+      }
+      m.id = static_cast<std::uint32_t>(id);
+      m.length = static_cast<unsigned>(len);
+      if (find_message(f, m.id) != nullptr) return bad("message id " + std::to_string(id) + " defined twice");
+      f.messages.push_back(m);
+      current = &f.messages.back();
+    } else if (kw == "SG_") {
+      if (current == nullptr) return bad("SG_ outside a BO_ block");
+      Signal s;
+      if (!c.ident(&s.name)) return bad("SG_ needs a name");
+      if (!c.expect(':')) return bad("SG_ " + s.name + ": multiplexed signals are not supported (or ':' missing)");
+      unsigned long long start = 0, len = 0, order = 0;
+      if (!c.unsigned_int(&start) || !c.expect('|') || !c.unsigned_int(&len) || !c.expect('@') ||
+          !c.unsigned_int(&order)) {
+        return bad("SG_ " + s.name + ": start|length@order expected");
+      }
+      s.start_bit = static_cast<unsigned>(start);
+      s.length = static_cast<unsigned>(len);
+      s.byte_order = static_cast<int>(order);
+      if (c.expect('-')) {
+        s.is_signed = true;
+      } else if (!c.expect('+')) {
+        return bad("SG_ " + s.name + ": sign '+' or '-' expected");
+      }
+      if (!c.expect('(') || !c.number(&s.factor_text, &s.factor) || !c.expect(',') ||
+          !c.number(&s.offset_text, &s.offset) || !c.expect(')')) {
+        return bad("SG_ " + s.name + ": (factor,offset) expected");
+      }
+      if (!c.expect('[') || !c.number(&s.min_text, &s.min) || !c.expect('|') || !c.number(&s.max_text, &s.max) ||
+          !c.expect(']')) {
+        return bad("SG_ " + s.name + ": [min|max] expected");
+      }
+      if (!c.quoted(&s.unit)) return bad("SG_ " + s.name + ": quoted unit expected");
+      std::string r;
+      while (c.ident(&r)) {
+        s.receivers.push_back(r);
+        (void)c.expect(',');
+      }
+      if (!c.at_end()) return bad("SG_ " + s.name + ": unexpected text after the receivers");
+      if (find_signal(*current, s.name) != nullptr) return bad("signal " + s.name + " defined twice");
+      current->signals.push_back(s);
+    } else if (kw == "SIG_VALTYPE_") {
+      unsigned long long id = 0, vt = 0;
+      std::string name;
+      if (!c.unsigned_int(&id) || !c.ident(&name) || !c.expect(':') || !c.unsigned_int(&vt) || !c.expect(';')) {
+        return bad("SIG_VALTYPE_ <id> <signal> : <type>; expected");
+      }
+      Message* m = find_message(f, static_cast<std::uint32_t>(id));
+      Signal* s = m != nullptr ? find_signal(*m, name) : nullptr;
+      if (s == nullptr) return bad("SIG_VALTYPE_ for an unknown signal " + std::to_string(id) + " " + name);
+      s->value_type = static_cast<int>(vt);
+    } else if (kw == "CM_") {
+      std::string what;
+      if (c.peek('"')) {
+        std::string text_;
+        if (!c.quoted(&text_)) return bad("CM_ string expected");
+        continue;  // a comment on the network: not used
+      }
+      if (!c.ident(&what)) return bad("CM_ needs BU_, BO_ or SG_");
+      std::string comment;
+      if (what == "BU_") {
+        std::string node;
+        if (!c.ident(&node) || !c.quoted(&comment)) return bad("CM_ BU_ <node> \"text\" expected");
+        bool found = false;
+        for (Node& n : f.nodes) {
+          if (n.name == node) {
+            n.comment = comment;
+            found = true;
+          }
+        }
+        if (!found) return bad("CM_ for an unknown node " + node);
+      } else if (what == "BO_") {
+        unsigned long long id = 0;
+        if (!c.unsigned_int(&id) || !c.quoted(&comment)) return bad("CM_ BO_ <id> \"text\" expected");
+        Message* m = find_message(f, static_cast<std::uint32_t>(id));
+        if (m == nullptr) return bad("CM_ for an unknown message " + std::to_string(id));
+        m->comment = comment;
+      } else if (what == "SG_") {
+        unsigned long long id = 0;
+        std::string name;
+        if (!c.unsigned_int(&id) || !c.ident(&name) || !c.quoted(&comment)) {
+          return bad("CM_ SG_ <id> <signal> \"text\" expected");
+        }
+        Message* m = find_message(f, static_cast<std::uint32_t>(id));
+        Signal* s = m != nullptr ? find_signal(*m, name) : nullptr;
+        if (s == nullptr) return bad("CM_ for an unknown signal " + std::to_string(id) + " " + name);
+        s->comment = comment;
+      } else {
+        return bad("CM_ " + what + " is not supported");
+      }
+    } else if (kw == "BA_") {
+      std::string name;
+      if (!c.quoted(&name)) return bad("BA_ needs a quoted attribute name");
+      if (c.peek('"') || !c.peek('B')) {
+        f.attributes[name] = unquote(c.rest_until_semicolon());
+        continue;
+      }
+      std::string what;
+      if (!c.ident(&what)) return bad("BA_ object type expected");
+      if (what != "BO_") continue;  // node / signal attributes: not used
+      unsigned long long id = 0;
+      if (!c.unsigned_int(&id)) return bad("BA_ \"" + name + "\" BO_ <id> expected");
+      Message* m = find_message(f, static_cast<std::uint32_t>(id));
+      if (m == nullptr) return bad("BA_ for an unknown message " + std::to_string(id));
+      m->attributes[name] = unquote(c.rest_until_semicolon());
+    } else if (kw == "VAL_") {
+      unsigned long long id = 0;
+      std::string name;
+      if (!c.unsigned_int(&id) || !c.ident(&name)) return bad("VAL_ <id> <signal> expected");
+      Message* m = find_message(f, static_cast<std::uint32_t>(id));
+      Signal* s = m != nullptr ? find_signal(*m, name) : nullptr;
+      if (s == nullptr) return bad("VAL_ for an unknown signal " + std::to_string(id) + " " + name);
+      while (!c.peek(';')) {
+        long long v = 0;
+        std::string d;
+        if (!c.signed_int(&v) || !c.quoted(&d)) return bad("VAL_ " + name + ": <value> \"text\" pairs expected");
+        s->values.emplace_back(v, d);
+      }
+    } else {
+      // NS_, BS_, BA_DEF_, BA_DEF_DEF_, the NS_ keyword list, ...: skipped.
+    }
+    if (kw != "SG_" && kw != "BO_") current = nullptr;
+  }
+  if (out != nullptr) *out = std::move(f);
+  return true;
+}
+
+bool load(const std::string& path, File* out, std::string* error) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) {
+    if (error != nullptr) *error = "cannot open " + path;
+    return false;
+  }
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (!parse(ss.str(), out, error)) {
+    if (error != nullptr) *error = path + ": " + *error;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace fuelpump::protocol::dbc

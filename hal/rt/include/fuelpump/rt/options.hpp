@@ -1,0 +1,42 @@
+#pragma once
+// The command-line options every real-time loop of ours shares (fuelpump-rtloop,
+// later the HIL firmware process), and their mapping to the thread setup and
+// the periodic driver.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "fuelpump/rt/periodic.hpp"
+#include "fuelpump/rt/rt_thread.hpp"
+
+namespace fuelpump::rt {
+
+struct LoopOptions {
+  double duration_s = 10.0;            // --duration (10, 10s, 500ms, 2min)
+  double rate_hz = 20'000.0;           // --rate-hz
+  int cpu = 1;                         // --cpu; -1 or "none": not pinned
+  int priority = 80;                   // --priority; 0: SCHED_OTHER
+  double hybrid_spin_us = 0.0;         // --hybrid-spin-us; 0: plain absolute sleep
+  double deadline_threshold_us = 0.0;  // --deadline-threshold-us; 0: half the period
+  double slow_budget_us = 0.0;         // --slow-budget-us; 0: one period
+  std::size_t prefault_kib = 256;      // --prefault-kib; 0: off
+  bool lock_memory = true;             // --no-mlock turns it off
+  bool dma_latency_zero = true;        // --no-dma-latency turns it off
+  std::int64_t timer_slack_ns = 1;     // --timer-slack-ns; 0: leave the kernel's 50 us
+  bool force_unprivileged = false;     // --unprivileged: the no-privilege path, even as root
+
+  std::int64_t period_ns() const;
+  PeriodicConfig periodic() const;     // events: none (set it yourself)
+  RtThreadConfig thread() const;
+};
+
+// Takes the options above out of argv[1..argc); every other argument is kept in
+// `rest`, in order, for the caller. False, with `error` set, on a bad value.
+bool parse_loop_options(int argc, const char* const* argv, LoopOptions& out, std::vector<std::string>& rest,
+                        std::string& error);
+
+// Help text of the options above, one per line.
+const char* loop_options_help();
+
+}  // namespace fuelpump::rt

@@ -1,0 +1,211 @@
+// fuelpump-plant --bus: the plant emulator as its own process on the HIL bus.
+//
+//   fuelpump-plant --bus BUS (--case ID | --scenario FILE) [--params FILE]
+//                  [--mode lockstep|realtime] [--log FILE] [--answer-timeout-ms MS]
+//
+// Lockstep (default): the emulator owns simulated time. For k = 0 .. N it sends
+// SensorFrame k, waits for the PwmCommand that answers k, and only then
+// integrates one PWM period with those duties. Same inputs, same outputs,
+// whatever the host load. A firmware that does not answer within
+// --answer-timeout-ms (wall clock, default 5000) ends the run (exit 3).
+// Real time: paced by CLOCK_MONOTONIC at the PWM rate; each period applies the
+// newest PwmCommand received; an answer that has not arrived by the next
+// deadline is a late frame (the previous duties are held), and a period that
+// starts after its deadline has passed by more than one period is a missed
+// deadline. Both are counted and printed, never hidden.
+// --log writes the plant's side of every row (tools/hil reads it) at the end.
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <string>
+#include <vector>
+
+#include "fuelpump/hal/bus_factory.hpp"
+#include "fuelpump/hal/plant_link.hpp"
+#include "fuelpump/plant/params.hpp"
+#include "fuelpump/plant/plant.hpp"
+#include "fuelpump/protocol/codec.hpp"
+#include "scenario.hpp"
+
+namespace {
+
+namespace fp = fuelpump::plant;
+namespace fh = fuelpump::hal;
+namespace pr = fuelpump::protocol;
+namespace fs = fuelpump::sim;
+
+constexpr int kExitBadInput = 2;
+constexpr int kExitNoAnswer = 3;
+
+struct Row {  // the plant's side of a trace row (tools/sim/closed_loop.hpp PlantRecord)
+  double t_s, flowmeter_m3_s, flow_m3_s, omega_rad_s, id_A, iq_A, ix_A, iy_A, Po_Pa, TL_Nm, Te_Nm;
+};
+
+Row row_of(const fp::Plant& p) {
+  const fp::PlantOutputs o = p.outputs();
+  const fp::PlantState& s = p.state();
+  return {s.t_s, s.flowmeter_m3_s, o.Qout_m3_s, s.omega_m_rad_s, s.id_A, s.iq_A, s.ix_A, s.iy_A,
+          o.Po_Pa, o.TL_Nm, o.Te_Nm};
+}
+
+bool write_log(const std::string& path, const std::vector<Row>& rows) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (f == nullptr) return false;
+  std::fprintf(f, "k,t_s,flowmeter_m3_s,flow_m3_s,omega_rad_s,id_A,iq_A,ix_A,iy_A,Po_Pa,TL_Nm,Te_Nm\n");
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const Row& r = rows[k];
+    std::fprintf(f, "%zu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", k, r.t_s,
+                 r.flowmeter_m3_s, r.flow_m3_s, r.omega_rad_s, r.id_A, r.iq_A, r.ix_A, r.iy_A, r.Po_Pa, r.TL_Nm,
+                 r.Te_Nm);
+  }
+  return std::fclose(f) == 0;
+}
+
+std::int64_t now_ns() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
+}
+
+int bad(const std::string& why) {
+  std::fprintf(stderr,
+               "fuelpump-plant: %s\nusage: fuelpump-plant --bus BUS (--case ID | --scenario FILE) [--params FILE]\n"
+               "                      [--mode lockstep|realtime] [--log FILE] [--answer-timeout-ms MS]\n",
+               why.c_str());
+  return kExitBadInput;
+}
+
+}  // namespace
+
+int plant_bus_main(int argc, char** argv) {
+  std::string bus_spec, case_id, scenario_file, params_file, log_file, mode = "lockstep";
+  double answer_timeout_ms = 5000.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) return bad(a + " needs a value");
+    const std::string v = argv[++i];
+    if (a == "--bus") bus_spec = v;
+    else if (a == "--case") case_id = v;
+    else if (a == "--scenario") scenario_file = v;
+    else if (a == "--params") params_file = v;
+    else if (a == "--log") log_file = v;
+    else if (a == "--mode") mode = v;
+    else if (a == "--answer-timeout-ms") answer_timeout_ms = std::atof(v.c_str());
+    else return bad("unknown argument '" + a + "'");
+  }
+  if (bus_spec.empty()) return bad("--bus is required");
+  if (case_id.empty() == scenario_file.empty()) return bad("give exactly one of --case and --scenario");
+  if (mode != "lockstep" && mode != "realtime") return bad("--mode is lockstep or realtime");
+  if (!(answer_timeout_ms > 0.0)) return bad("--answer-timeout-ms must be positive");
+
+  fs::Scenario sc;
+  fp::PlantParams pp;
+  try {
+    sc = fs::load_scenario(case_id.empty() ? scenario_file : fs::scenario_path_for_case(case_id));
+    if (!params_file.empty()) pp = fp::load_plant_params(params_file, pp);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fuelpump-plant: %s\n", e.what());
+    return kExitBadInput;
+  }
+  const fs::PlantErrors& e = sc.plant_errors;
+  pp.motor.R_ohm = e.R_ohm(pp.motor.R_ohm);
+  pp.motor.L_H = e.L_H(pp.motor.L_H);
+  pp.motor.J_kg_m2 = e.J_kg_m2(pp.motor.J_kg_m2);
+  pp.motor.B_Nm_s = e.B_N_m_s(pp.motor.B_Nm_s);
+  pp.motor.psi_Wb = e.psi_Wb(pp.motor.psi_Wb);
+  fp::Plant plant(pp);
+  plant.reset_steady(sc.start_flow_m3_s);
+  const double tf = plant.pwm_period_s();
+  const auto steps = static_cast<std::uint64_t>(std::llround(sc.duration_s / tf));
+
+  fh::BusOptions opt;
+  opt.rx_ids.assign(std::begin(pr::kPlantRxIds), std::end(pr::kPlantRxIds));
+  fh::BusOpenResult opened = fh::make_bus(bus_spec, opt);
+  if (!opened) {
+    std::fprintf(stderr, "fuelpump-plant: %s\n", opened.error.c_str());
+    return 1;
+  }
+  fh::Bus& bus = *opened.bus;
+  std::vector<Row> rows;
+  rows.reserve(steps + 1);
+  fp::InverterCommand held{};  // disabled until the firmware answers
+  std::uint64_t late = 0, missed = 0, stale_answers = 0, bad_frames = 0;
+  fh::CanFrame frames[32];
+  const bool realtime = mode == "realtime";
+  const std::int64_t period_ns = std::llround(tf * 1e9);
+  std::int64_t deadline = now_ns() + 100 * period_ns;
+
+  for (std::uint64_t k = 0; k <= steps; ++k) {
+    const auto counter = static_cast<std::uint32_t>(k);
+    fh::CanFrame sf{};
+    pr::encode(fh::to_sensor_frame(plant.sample(), counter), sf);
+    if (!bus.send(sf)) {
+      std::fprintf(stderr, "fuelpump-plant: send failed: %s\n", bus.last_error());
+      return 1;
+    }
+    rows.push_back(row_of(plant));
+    if (k == steps) break;
+    bool answered = false;
+    if (realtime) {
+      deadline += period_ns;
+      // take whatever arrives until the next deadline; the newest answer wins
+      while (true) {
+        const std::int64_t left = deadline - now_ns();
+        if (left <= 0) break;
+        const int n = bus.receive(frames, 32, static_cast<int>(left / 1000));
+        for (int i = 0; i < n; ++i) {
+          pr::PwmCommand p{};
+          if (pr::decode(frames[i], p) != pr::RxStatus::kOk) {
+            ++bad_frames;
+            continue;
+          }
+          fh::to_inverter_command(p, held);
+          answered = answered || p.sensor_counter == counter;
+        }
+      }
+      if (!answered) ++late;
+      if (now_ns() - deadline > period_ns) {
+        ++missed;
+        deadline = now_ns();  // do not try to catch up: the next period starts now
+      }
+    } else {
+      const std::int64_t give_up = now_ns() + static_cast<std::int64_t>(answer_timeout_ms * 1e6);
+      while (!answered) {
+        const std::int64_t left = give_up - now_ns();
+        if (left <= 0) {
+          std::fprintf(stderr, "fuelpump-plant: no answer to SensorFrame %llu within %.0f ms\n",
+                       static_cast<unsigned long long>(k), answer_timeout_ms);
+          if (!log_file.empty()) write_log(log_file, rows);
+          return kExitNoAnswer;
+        }
+        const int n = bus.receive(frames, 32, static_cast<int>(std::min<std::int64_t>(left / 1000, 100000)));
+        for (int i = 0; i < n; ++i) {
+          pr::PwmCommand p{};
+          if (pr::decode(frames[i], p) != pr::RxStatus::kOk) {
+            ++bad_frames;
+          } else if (p.sensor_counter != counter) {
+            ++stale_answers;  // an answer to another frame is never applied
+          } else {
+            fh::to_inverter_command(p, held);
+            answered = true;
+          }
+        }
+      }
+    }
+    plant.step(held);
+  }
+  std::fprintf(stderr,
+               "fuelpump-plant: %s, %llu periods, %llu late answers, %llu missed deadlines, %llu answers to other "
+               "frames, %llu bad frames, %llu duty clamps\n",
+               mode.c_str(), static_cast<unsigned long long>(steps), static_cast<unsigned long long>(late),
+               static_cast<unsigned long long>(missed), static_cast<unsigned long long>(stale_answers),
+               static_cast<unsigned long long>(bad_frames),
+               static_cast<unsigned long long>(plant.counters().duty_clamps));
+  if (!log_file.empty() && !write_log(log_file, rows)) {
+    std::fprintf(stderr, "fuelpump-plant: cannot write %s\n", log_file.c_str());
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,10 @@
+# The HIL rig's own programs (the firmware and plant processes live with their code):
+#   fuelpump-fadec       plays the engine controller on the bus
+#   fuelpump-hil-report  two processes' logs -> the trace CSV and metrics of fuelpump-sim
+# The launcher is the script tools/hil.
+add_executable(fuelpump-fadec fadec_main.cpp)
+target_include_directories(fuelpump-fadec PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fuelpump-fadec PRIVATE fuelpump_hal_linux fuelpump_scenario fuelpump_warnings)
+
+add_executable(fuelpump-hil-report hil_report_main.cpp)
+target_link_libraries(fuelpump-hil-report PRIVATE fuelpump_closed_loop fuelpump_warnings)

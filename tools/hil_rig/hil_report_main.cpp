@@ -1,0 +1,170 @@
+// fuelpump-hil-report: turns the two logs of a HIL run (the plant's side from
+// fuelpump-plant --log, the firmware's side from fuelpump-fw --step-log) into
+// the same trace CSV and metrics JSON as fuelpump-sim, through the same code
+// (tools/sim/closed_loop.hpp: make_row, finish_result, run_json).
+//
+//   fuelpump-hil-report (--case ID | --scenario FILE) --controller C [--preview-ms X]
+//                       --plant-log FILE --fw-log FILE [--csv OUT] [--json-out OUT]
+//                       [--mode lockstep|realtime]
+//
+// Lockstep: every plant row k must have the firmware's step for SensorFrame k
+// (exit 3 otherwise). Real time: row k takes the newest firmware step at or
+// before k (the duties the plant held), and the rows without a fresh step are
+// counted in the JSON as "stale_rows".
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "closed_loop.hpp"
+
+namespace fs = fuelpump::sim;
+
+namespace {
+
+bool split_doubles(const std::string& line, std::vector<double>& out) {
+  out.clear();
+  std::stringstream ss(line);
+  std::string cell;
+  while (std::getline(ss, cell, ',')) {
+    char* end = nullptr;
+    out.push_back(std::strtod(cell.c_str(), &end));
+    if (end == cell.c_str()) return false;
+  }
+  return true;
+}
+
+// Reads a CSV of numbers; the header must be `header`.
+bool read_numbers(const std::string& path, const std::string& header, std::size_t columns,
+                  std::vector<std::vector<double>>& rows, std::string& err) {
+  std::ifstream in(path);
+  if (!in) {
+    err = path + ": cannot open";
+    return false;
+  }
+  std::string line;
+  if (!std::getline(in, line) || line != header) {
+    err = path + ":1: unexpected header";
+    return false;
+  }
+  std::vector<double> v;
+  std::size_t n = 1;
+  while (std::getline(in, line)) {
+    ++n;
+    if (!split_doubles(line, v) || v.size() != columns) {
+      err = path + ":" + std::to_string(n) + ": expected " + std::to_string(columns) + " numbers";
+      return false;
+    }
+    rows.push_back(v);
+  }
+  return true;
+}
+
+int bad(const std::string& why) {
+  std::fprintf(stderr,
+               "fuelpump-hil-report: %s\nusage: fuelpump-hil-report (--case ID | --scenario FILE) --controller C "
+               "[--preview-ms X]\n         --plant-log FILE --fw-log FILE [--csv OUT] [--json-out OUT] "
+               "[--mode lockstep|realtime]\n",
+               why.c_str());
+  return 2;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string case_id, scenario_file, controller = "pasmc", plant_log, fw_log, csv_out, json_out, mode = "lockstep";
+  double preview_ms = 2.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (i + 1 >= argc) return bad(a + " needs a value");
+    const std::string v = argv[++i];
+    if (a == "--case") case_id = v;
+    else if (a == "--scenario") scenario_file = v;
+    else if (a == "--controller") controller = v;
+    else if (a == "--preview-ms") preview_ms = std::atof(v.c_str());
+    else if (a == "--plant-log") plant_log = v;
+    else if (a == "--fw-log") fw_log = v;
+    else if (a == "--csv") csv_out = v;
+    else if (a == "--json-out") json_out = v;
+    else if (a == "--mode") mode = v;
+    else return bad("unknown argument '" + a + "'");
+  }
+  if (case_id.empty() == scenario_file.empty()) return bad("give exactly one of --case and --scenario");
+  if (plant_log.empty() || fw_log.empty()) return bad("--plant-log and --fw-log are required");
+  try {
+    const fs::Scenario sc = fs::load_scenario(case_id.empty() ? scenario_file : fs::scenario_path_for_case(case_id));
+    fs::RunOptions opt;
+    opt.controller = fs::parse_controller(controller);
+    opt.preview_ms = preview_ms;
+    fs::RunResult res;
+    const auto cfg = fs::make_drive_config(opt, &res.design);
+    const auto pp = fs::scenario_plant(sc, opt, cfg);
+
+    std::vector<std::vector<double>> prow, frow;
+    std::string err;
+    if (!read_numbers(plant_log, "k,t_s,flowmeter_m3_s,flow_m3_s,omega_rad_s,id_A,iq_A,ix_A,iy_A,Po_Pa,TL_Nm,Te_Nm",
+                      12, prow, err) ||
+        !read_numbers(fw_log,
+                      "sensor_counter,omega_est_rad_s,omega_ref_rad_s,id_ref_A,ud_V,uq_V,u_demand_V,u_limit_V,"
+                      "voltage_limited,ym_omega_rad_s,s2,eps2,gam2,d_a1,d_b1,d_c1,d_a2,d_b2,d_c2",
+                      19, frow, err)) {
+      std::fprintf(stderr, "fuelpump-hil-report: %s\n", err.c_str());
+      return 2;
+    }
+    fs::ShapedReference shaped(sc.start_flow_m3_s, 1.0 / pp.inverter.f_pwm_Hz,
+                               static_cast<double>(cfg.shaping_time_constant_s));
+    std::size_t fi = 0;
+    std::uint64_t stale = 0;
+    fs::FirmwareRecord last{};
+    for (std::size_t k = 0; k < prow.size(); ++k) {
+      const std::vector<double>& p = prow[k];
+      const fs::PlantRecord pr{p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11]};
+      bool fresh = false;
+      while (fi < frow.size() && frow[fi][0] <= static_cast<double>(k)) {
+        const std::vector<double>& f = frow[fi];
+        fresh = f[0] == static_cast<double>(k);
+        last = fs::FirmwareRecord{static_cast<float>(f[1]), static_cast<float>(f[2]), static_cast<float>(f[3]),
+                                  static_cast<float>(f[4]),  static_cast<float>(f[5]), static_cast<float>(f[6]),
+                                  static_cast<float>(f[7]),  f[8] != 0.0,             static_cast<float>(f[9]),
+                                  static_cast<float>(f[10]), static_cast<float>(f[11]), static_cast<float>(f[12]),
+                                  {}};
+        for (int d = 0; d < 6; ++d) last.duty[d] = static_cast<float>(f[13 + static_cast<std::size_t>(d)]);
+        ++fi;
+      }
+      if (!fresh) {
+        if (mode == "lockstep") {
+          std::fprintf(stderr, "fuelpump-hil-report: lockstep, but no firmware step for SensorFrame %zu\n", k);
+          return 3;
+        }
+        ++stale;
+      }
+      const double raw = sc.flow_command_m3_s(pr.t_s);
+      res.rows.push_back(fs::make_row(pr, last, raw, shaped.value()));
+      shaped.advance(raw);
+    }
+    fs::finish_result(res, sc, pp);
+    if (!csv_out.empty()) {
+      std::ofstream os(csv_out);
+      fs::write_trace_csv(os, res, fs::controller_name(opt.controller));
+      if (!os) throw std::runtime_error("cannot write " + csv_out);
+    }
+    std::string json = fs::run_json(res, case_id.empty() ? sc.name : case_id, sc.name, fs::controller_name(opt.controller));
+    if (mode != "lockstep") {
+      json.pop_back();  // '}'
+      json += ", \"stale_rows\": " + std::to_string(stale) + "}";
+    }
+    std::cout << json << "\n";
+    if (!json_out.empty()) {
+      std::ofstream js(json_out);
+      js << json << "\n";
+      if (!js) throw std::runtime_error("cannot write " + json_out);
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fuelpump-hil-report: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}
