@@ -136,6 +136,15 @@ int main(int argc, char** argv) {
 
   const fa::AppCounters& c = app.counters();
   if (!quiet) {
+    const fuelpump::protocol::RejectCounters rej = app.commands().rejects();
+    std::fprintf(stderr, "fuelpump-fw: commands accepted: fuel %u, control %u; rejected %u:",
+                 app.commands().fuel().channel().accepted(), app.commands().control().channel().accepted(),
+                 rej.total());
+    for (unsigned r = 0; r < fuelpump::protocol::kRejectReasonCount; ++r) {
+      const auto why = static_cast<fuelpump::protocol::RxStatus>(r + 1U);
+      if (rej.of(why) != 0U) std::fprintf(stderr, " %s %u", fuelpump::protocol::to_string(why), rej.of(why));
+    }
+    std::fprintf(stderr, "\n");
     std::fprintf(stderr,
                  "fuelpump-fw: %llu steps, %llu sensor frames (%llu lost, %llu repeated, %llu bad), %llu safe stops, "
                  "%llu recoveries, %u command frames rejected, %llu send failures\n",

@@ -1,5 +1,7 @@
 #include "fuelpump/plant/params.hpp"
 
+#include "fuelpump/plant/det_math.hpp"
+
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -28,10 +30,13 @@ PumpGeometry pump_geometry(const PumpParams& p) {
   const double alpha = p.pressure_angle_deg * kDegToRad;
   g.Rc_m = 0.5 * p.centre_distance_m;
   g.Ra_m = p.addendum_radius_m;
-  g.Rb_m = 0.5 * p.module_m * z * std::cos(alpha);
-  g.Pb_m = kPi * p.module_m * std::cos(alpha);
-  g.alpha_w_rad = std::acos(g.Rb_m / g.Rc_m);
-  g.sin_alpha_w = std::sin(g.alpha_w_rad);
+  // libm-free where a value reaches the simulation (det_math.hpp: same bits on every machine)
+  const double cos_alpha = det_sin_cos(alpha).c;
+  g.Rb_m = 0.5 * p.module_m * z * cos_alpha;
+  g.Pb_m = kPi * p.module_m * cos_alpha;
+  g.alpha_w_rad = std::acos(g.Rb_m / g.Rc_m);  // reported only
+  const double cos_w = g.Rb_m / g.Rc_m;
+  g.sin_alpha_w = std::sqrt(1.0 - cos_w * cos_w);
   g.pitch_angle_rad = kTwoPi / z;
   g.Bw_m = p.tooth_width_m;
   g.displacement_m3_rad = g.Bw_m * (g.Ra_m * g.Ra_m - g.Rc_m * g.Rc_m - g.Pb_m * g.Pb_m / 12.0);

@@ -1,5 +1,7 @@
 #include "fuelpump/plant/plant.hpp"
 
+#include "fuelpump/plant/det_math.hpp"
+
 #include <cmath>
 
 namespace fuelpump::plant {
@@ -155,8 +157,9 @@ Plant::Eval Plant::evaluate(double theta_m_rad, const OdeVector& x) const {
   const double p = static_cast<double>(m.pole_pairs);
   Eval e{};
   e.theta_e_rad = p * theta_m_rad;
-  e.cos_e = std::cos(e.theta_e_rad);
-  e.sin_e = std::sin(e.theta_e_rad);
+  const SinCosD sc = det_sin_cos(e.theta_e_rad);  // same bits on every machine (det_math.hpp)
+  e.cos_e = sc.c;
+  e.sin_e = sc.s;
   const double omega = x[kOmega];
   e.omega_e_rad_s = p * omega;
 

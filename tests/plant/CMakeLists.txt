@@ -1,6 +1,7 @@
 # Plant emulator tests (label: plant).
 add_executable(fuelpump_plant_tests
   test_transforms.cpp
+  test_det_math.cpp
   test_pump.cpp
   test_rated_point.cpp
   test_plant_dynamics.cpp

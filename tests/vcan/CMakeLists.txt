@@ -45,3 +45,26 @@ set_tests_properties(vcan.vm_prepare ${vcan_tests} PROPERTIES
   RESOURCE_LOCK vcan_vm)
 set_tests_properties(vcan.vm_prepare PROPERTIES FIXTURES_SETUP vcan_vm_cache)
 set_tests_properties(${vcan_tests} PROPERTIES FIXTURES_REQUIRED vcan_vm_cache)
+
+# The HIL rig on real SocketCAN (the HIL issue): three processes on vcan0 in the VM,
+# lockstep Case 3 bit-identical to the host's fuelpump-sim, plus cansend/candump
+# interop. The binaries are dynamic (the runner copies their libraries); sanitizer
+# builds skip it (their runtimes do not run in the VM's minimal userland).
+if(NOT FUELPUMP_SANITIZE)
+  add_test(NAME vcan.hil_reference
+    COMMAND fuelpump-sim --case 3 --csv ${CMAKE_CURRENT_BINARY_DIR}/case3_pasmc.csv)
+  set_tests_properties(vcan.hil_reference PROPERTIES LABELS vcan FIXTURES_SETUP vcan_hil_ref)
+  set(hil_files)
+  foreach(t fuelpump-fw fuelpump-plant fuelpump-fadec fuelpump-hil-report fuelpump-frame)
+    list(APPEND hil_files --file $<TARGET_FILE:${t}>:/usr/local/bin/${t})
+  endforeach()
+  add_test(NAME vcan.hil_lockstep_case3
+    COMMAND ${FUELPUMP_VCAN_VM} --timeout 240 ${hil_files}
+            --file ${PROJECT_SOURCE_DIR}/tools/hil:/hil/hil
+            --file ${PROJECT_SOURCE_DIR}/tools/scenarios:/scenarios
+            --file ${CMAKE_CURRENT_BINARY_DIR}/case3_pasmc.csv:/ref/case3_pasmc.csv
+            --file ${CMAKE_CURRENT_SOURCE_DIR}/hil_in_vm.sh:/usr/local/bin/hil_in_vm.sh
+            -- hil_in_vm.sh)
+  set_tests_properties(vcan.hil_lockstep_case3 PROPERTIES
+    LABELS vcan TIMEOUT 300 RESOURCE_LOCK vcan_vm FIXTURES_REQUIRED "vcan_vm_cache;vcan_hil_ref")
+endif()

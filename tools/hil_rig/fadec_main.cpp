@@ -10,7 +10,8 @@
 // on every frame that ends a slow-loop period (k % 10 == 9) the FuelCommand
 // for t_k + l_y; DriveControl again every 200 frames (10 ms). Real time: the
 // same schedule on the wall clock (FuelCommand every 0.5 ms, DriveControl
-// every 10 ms). It ends after the scenario's duration, or on SIGTERM.
+// every 10 ms) for --duration-s (default the scenario's). It ends then, after
+// the last SensorFrame of the scenario in lockstep, or on SIGTERM.
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -42,7 +43,7 @@ std::int64_t now_ns() {
 int bad(const std::string& why) {
   std::fprintf(stderr,
                "fuelpump-fadec: %s\nusage: fuelpump-fadec --bus BUS (--case ID | --scenario FILE) "
-               "[--controller pi|smc|pasmc] [--preview-ms X] [--mode lockstep|realtime]\n",
+               "[--controller pi|smc|pasmc] [--preview-ms X] [--mode lockstep|realtime] [--duration-s S]\n",
                why.c_str());
   return 2;
 }
@@ -57,6 +58,7 @@ constexpr double kPwmPeriod_s = 1.0 / kPwmFrequency_Hz;
 int main(int argc, char** argv) {
   std::string bus_spec, case_id, scenario_file, controller = "pasmc", mode = "lockstep";
   double preview_ms = 2.0;
+  double duration_s = -1.0;  // default: the scenario's
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return bad(a + " needs a value");
@@ -67,6 +69,7 @@ int main(int argc, char** argv) {
     else if (a == "--controller") controller = v;
     else if (a == "--preview-ms") preview_ms = std::atof(v.c_str());
     else if (a == "--mode") mode = v;
+    else if (a == "--duration-s") duration_s = std::atof(v.c_str());
     else return bad("unknown argument '" + a + "'");
   }
   if (bus_spec.empty()) return bad("--bus is required");
@@ -123,6 +126,7 @@ int main(int argc, char** argv) {
   };
 
   const bool lockstep = mode == "lockstep";
+  const double run_s = duration_s > 0.0 ? duration_s : sc.duration_s + 0.05;  // real time: wall-clock run length
   const std::uint64_t frames_total = static_cast<std::uint64_t>(std::llround(sc.duration_s / kPwmPeriod_s));
   fh::CanFrame frames[32];
   const std::int64_t start = now_ns();
@@ -140,7 +144,7 @@ int main(int argc, char** argv) {
         send_fuel(static_cast<double>(now - start) * 1e-9);
         next_fuel += 500000;
       }
-      if (static_cast<double>(now - start) * 1e-9 > sc.duration_s + 0.05) break;
+      if (static_cast<double>(now - start) * 1e-9 > run_s) break;
       timeout_us = static_cast<int>(std::max<std::int64_t>(0, (next_fuel - now_ns()) / 1000));
     }
     const int n = bus.receive(frames, 32, timeout_us);

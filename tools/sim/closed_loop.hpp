@@ -78,7 +78,7 @@ TraceRow make_row(const PlantRecord& p, const FirmwareRecord& f, double flow_cmd
 class ShapedReference {
  public:
   ShapedReference(double start_m3_s, double period_s, double time_constant_s)
-      : value_(start_m3_s), pole_(std::exp(-period_s / time_constant_s)) {}
+      : value_(start_m3_s), pole_(core::exp_of(-period_s / time_constant_s)) {}  // libm-free: same bits anywhere
   double value() const { return value_; }
   void advance(double raw_m3_s) { value_ = pole_ * value_ + (1.0 - pole_) * raw_m3_s; }
 

@@ -1,4 +1,5 @@
 #pragma once
+#include "fuelpump/plant/det_math.hpp"
 // Vector space decomposition (VSD) of the asymmetrical six-phase machine and the
 // Park rotation, amplitude invariant.
 //
@@ -101,10 +102,12 @@ inline AlphaBeta inverse_park(double d, double q, double c, double s) {
   return AlphaBeta{d * c - q * s, d * s + q * c};
 }
 inline Dq park(const AlphaBeta& ab, double theta_e_rad) {
-  return park(ab.alpha, ab.beta, std::cos(theta_e_rad), std::sin(theta_e_rad));
+  const SinCosD sc = det_sin_cos(theta_e_rad);
+  return park(ab.alpha, ab.beta, sc.c, sc.s);
 }
 inline AlphaBeta inverse_park(const Dq& dq, double theta_e_rad) {
-  return inverse_park(dq.d, dq.q, std::cos(theta_e_rad), std::sin(theta_e_rad));
+  const SinCosD sc = det_sin_cos(theta_e_rad);
+  return inverse_park(dq.d, dq.q, sc.c, sc.s);
 }
 
 // Phase quantities from d-q (rotor frame) and x-y (stationary), zero sequence 0.

@@ -1,0 +1,21 @@
+# The firmware's application loop (firmware/app): states, lockstep, safe stop and
+# recovery, rejected frames; and the HIL rig on the user-space UDP transport
+# (label hil).
+add_executable(fuelpump_app_tests test_firmware_app.cpp)
+target_link_libraries(fuelpump_app_tests PRIVATE fuelpump_app fuelpump_warnings GTest::gtest_main)
+target_include_directories(fuelpump_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/hil_rig)
+gtest_discover_tests(fuelpump_app_tests PROPERTIES LABELS hil)
+
+# Lockstep over UDP: tools/hil's run.csv and metrics.json bit-identical to
+# fuelpump-sim's, for each controller.
+foreach(ctrl pi smc pasmc)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/hil_${ctrl})
+  add_test(NAME hil.lockstep_udp_${ctrl}
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_lockstep.sh ${PROJECT_SOURCE_DIR}/tools/hil
+            $<TARGET_FILE_DIR:fuelpump-sim> ${dir} ${ctrl})
+  set_tests_properties(hil.lockstep_udp_${ctrl} PROPERTIES LABELS hil TIMEOUT 120 RESOURCE_LOCK hil_udp_ports)
+endforeach()
+add_test(NAME hil.emulator_killed_and_restarted
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_kill_restart.sh $<TARGET_FILE_DIR:fuelpump-sim>
+          ${CMAKE_CURRENT_BINARY_DIR}/hil_kill)
+set_tests_properties(hil.emulator_killed_and_restarted PROPERTIES LABELS hil TIMEOUT 120 RESOURCE_LOCK hil_udp_ports)
