@@ -14,6 +14,7 @@
 // starts after its deadline has passed by more than one period is a missed
 // deadline. Both are counted and printed, never hidden.
 // --log writes the plant's side of every row (tools/hil reads it) at the end.
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -136,9 +137,13 @@ int plant_bus_main(int argc, char** argv) {
   const bool realtime = mode == "realtime";
   const std::int64_t period_ns = std::llround(tf * 1e9);
   std::int64_t deadline = now_ns() + 100 * period_ns;
+  std::vector<std::int64_t> lateness_ns;  // real time: send of frame k - its deadline
+  if (realtime) lateness_ns.reserve(steps + 1);
+  const std::int64_t wall_start = now_ns();
 
   for (std::uint64_t k = 0; k <= steps; ++k) {
     const auto counter = static_cast<std::uint32_t>(k);
+    if (realtime && k > 0) lateness_ns.push_back(now_ns() - deadline);
     fh::CanFrame sf{};
     pr::encode(fh::to_sensor_frame(plant.sample(), counter), sf);
     if (!bus.send(sf)) {
@@ -166,10 +171,7 @@ int plant_bus_main(int argc, char** argv) {
         }
       }
       if (!answered) ++late;
-      if (now_ns() - deadline > period_ns) {
-        ++missed;
-        deadline = now_ns();  // do not try to catch up: the next period starts now
-      }
+      if (now_ns() - deadline > period_ns) ++missed;  // stays on the absolute grid: late periods are short
     } else {
       const std::int64_t give_up = now_ns() + static_cast<std::int64_t>(answer_timeout_ms * 1e6);
       while (!answered) {
@@ -195,6 +197,16 @@ int plant_bus_main(int argc, char** argv) {
       }
     }
     plant.step(held);
+  }
+  const double wall_s = static_cast<double>(now_ns() - wall_start) * 1e-9;
+  std::fprintf(stderr, "fuelpump-plant: %.3f s wall clock, %.0f periods per second (%.2fx the PWM rate)\n", wall_s,
+               static_cast<double>(steps) / wall_s, static_cast<double>(steps) / wall_s * tf);
+  if (!lateness_ns.empty()) {
+    std::vector<std::int64_t> l = lateness_ns;
+    std::sort(l.begin(), l.end());
+    auto pct = [&](double q) { return static_cast<double>(l[static_cast<std::size_t>(q * static_cast<double>(l.size() - 1))]) * 1e-3; };
+    std::fprintf(stderr, "fuelpump-plant: period start lateness p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n",
+                 pct(0.5), pct(0.99), pct(0.999), static_cast<double>(l.back()) * 1e-3);
   }
   std::fprintf(stderr,
                "fuelpump-plant: %s, %llu periods, %llu late answers, %llu missed deadlines, %llu answers to other "

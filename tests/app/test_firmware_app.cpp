@@ -47,6 +47,14 @@ class App : public ::testing::Test {
     pr::encode(s, f);
     return f;
   }
+  CanFrame sensor_with_current(std::uint32_t k, float i_a1) {
+    CanFrame f = sensor(k);
+    pr::SensorFrame s{};
+    pr::decode(f, s);
+    s.i_phase_A[0] = i_a1;
+    pr::encode(s, f);
+    return f;
+  }
   CanFrame fuel(double lpm) {
     CanFrame f{};
     pr::encode(fuelpump::hil::fuel_command_for(lpm * kLpm, 2e-3), fuel_counter, f);
@@ -158,4 +166,31 @@ TEST_F(App, RepeatedSensorFrameIsNeverAnsweredTwice) {
   EXPECT_EQ(app.counters().sensor_repeated, 1U);
   app.on_frame(sensor(3), 70, out);
   EXPECT_EQ(app.counters().sensor_lost, 1U);
+}
+
+TEST_F(App, OvercurrentStopsAndStaysLatchedUntilFaultReset) {
+  app.on_frame(control(true, false), 0, out);
+  app.on_frame(fuel(20.0), 0, out);
+  app.on_frame(sensor(0), 50, out);
+  EXPECT_FALSE(app.on_frame(sensor_with_current(1, 95.0F), 100, out));
+  EXPECT_EQ(app.state(), pr::DriveState::kSafeStop);
+  EXPECT_NE(app.fault_flags() & pr::kFaultOverCurrent, 0U);
+  EXPECT_FALSE(out.pwm().back().enable);
+  // valid commands again, but the trip is latched
+  app.on_frame(control(true, false), 200, out);
+  app.on_frame(fuel(20.0), 210, out);
+  EXPECT_FALSE(app.on_frame(sensor(2), 250, out));
+  EXPECT_NE(app.state(), pr::DriveState::kRunning);
+  // fault reset
+  pr::DriveControl d{};
+  d.enable = true;
+  d.controller = pr::Controller::kPasmc;
+  d.fault_reset = true;
+  CanFrame f{};
+  pr::encode(d, control_counter, f);
+  control_counter = pr::next_alive_counter(control_counter);
+  app.on_frame(f, 300, out);
+  app.on_frame(fuel(20.0), 310, out);
+  EXPECT_TRUE(app.on_frame(sensor(3), 350, out));
+  EXPECT_EQ(app.state(), pr::DriveState::kRunning);
 }

@@ -1,15 +1,38 @@
 #pragma once
-// Phase current and bus voltage sampling. STUB: no conversion is configured.
-//
-// Later work, the plan: ADC1 and ADC2 in dual injected simultaneous mode, triggered by
-// the PWM timer's TRGO2 at the counter peak (the middle of the low-side on time), the
-// injected sequence (JSQR) holding the phase shunts and the bus voltage, and the
-// JEOS interrupt (ADC1_2_IRQHandler) running the fast control step. Calibration
-// (ADCAL) once at start-up with the ADC disabled.
+// Phase current and bus voltage sampling on ADC1 and ADC2, register level; the register
+// values come from stm32g4_adc_config.hpp (pure, host-tested). Start-up follows RM0440
+// "ADC deep-power-down mode and ADC voltage regulator", "Calibration", "ADC on-off
+// control": leave deep power-down, regulator on and wait tADCVREG_STUP, single-ended
+// calibration, enable, wait ADRDY; then JSQR and JADSTART (the ADCs wait for TIM1 TRGO2).
+#include <cstdint>
+
+#include "stm32g4_adc_config.hpp"
+#include "stm32g4_board_config.hpp"
 #include "stm32g4_driver_status.hpp"
 
 namespace fuelpump::targets::stm32g4 {
 
+inline constexpr AdcConfig kAdcConfig = make_adc_config();
+inline constexpr CurrentScale kCurrentScale = current_scale(
+    board::kAdcVref_V, board::kAdcBits, board::kShunt_Ohm, board::kCurrentAmpGain, board::kCurrentAmpInverting);
+inline constexpr float kBusVoltsPerCount = bus_volts_per_count(
+    board::kAdcVref_V, board::kAdcBits, board::kVbusDividerTop_Ohm, board::kVbusDividerBottom_Ohm);
+
+// Configures, calibrates and arms both ADCs (injected group on the TIM1 TRGO2 trigger,
+// JEOS interrupt of ADC1 enabled in the ADC; the NVIC line is enabled by the caller).
 DriverStatus adc_injected_init();
+
+// Raw results of one sequence: currents a1 b1 c1 a2 b2 c2, then vbus.
+struct AdcSample {
+  std::uint32_t current[6];
+  std::uint32_t vbus;
+};
+
+// In the JEOS interrupt: true if ADC1 signals the end of its injected sequence (the
+// flag is then cleared); `adc2_done` tells whether ADC2 had finished too.
+bool adc_take_end_of_sequence(bool& adc2_done);
+// True if ADC1 has completed another sequence since the flag was last cleared.
+bool adc_end_of_sequence_pending();
+void adc_read(AdcSample& out);
 
 }  // namespace fuelpump::targets::stm32g4

@@ -1,6 +1,6 @@
 #include "stm32g4_clock.hpp"
 
-#include "stm32g4_registers.hpp"
+#include "stm32g4_mmio.hpp"
 
 namespace fuelpump::targets::stm32g4 {
 namespace {
@@ -9,25 +9,11 @@ namespace {
 constexpr std::uint32_t kReadyPolls = 100'000u;
 
 bool wait_until_set(std::uintptr_t address, std::uint32_t mask) {
-  for (std::uint32_t poll = 0; poll < kReadyPolls; ++poll) {
-    if ((reg32(address) & mask) == mask) {
-      return true;
-    }
-  }
-  return false;
+  return wait_for(address, mask, mask, kReadyPolls);
 }
 
 bool wait_until_clear(std::uintptr_t address, std::uint32_t mask) {
-  for (std::uint32_t poll = 0; poll < kReadyPolls; ++poll) {
-    if ((reg32(address) & mask) == 0u) {
-      return true;
-    }
-  }
-  return false;
-}
-
-void modify(std::uintptr_t address, std::uint32_t clear, std::uint32_t set) {
-  reg32(address) = (reg32(address) & ~clear) | set;
+  return wait_for(address, mask, 0u, kReadyPolls);
 }
 
 }  // namespace

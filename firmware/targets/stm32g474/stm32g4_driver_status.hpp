@@ -1,8 +1,8 @@
 #pragma once
 namespace fuelpump::targets::stm32g4 {
 
-// What a driver's init reports. Every driver of this skeleton is a stub that returns
-// kNotImplemented and leaves its peripheral exactly as reset left it.
+// What a driver's init reports (kept in main()'s BootReport for a debugger).
+// kNotImplemented: the init was not attempted (an earlier step failed).
 enum class DriverStatus {
   kNotImplemented,
   kReady,

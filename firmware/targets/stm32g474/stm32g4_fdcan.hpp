@@ -1,15 +1,43 @@
 #pragma once
-// CAN link to the engine controller. STUB: the bus is not touched.
+// FDCAN1 on PA11 (RX) / PA12 (TX): nominal 1 Mbit/s, data 5 Mbit/s, kernel clock PCLK1
+// 170 MHz, register values from stm32g4_fdcan_config.hpp (pure, host-tested).
+// Receive only, for now: 0x200 into Rx FIFO 0, 0x201 into Rx FIFO 1, everything else
+// rejected in hardware; the FDCAN1_IT0 interrupt copies every frame into a small ring
+// that the main loop drains into on_command_frame() (stm32g4_command.hpp).
+// Transmission (telemetry 0x300..0x302) is later work.
 //
-// Later work, the plan: FDCAN1 in classic CAN or CAN FD mode, kernel clock from PLLQ or
-// HSE (an HSE crystal is required for the bit timing accuracy; the clock code then
-// moves the PLL source from HSI16 to HSE), message RAM filters for the command and
-// heartbeat identifiers, and a frame counter in every frame (lost or repeated frames
-// are counted, not absorbed).
+// Clock accuracy: the PLL runs from HSI16 (about +-1 %), which is outside what CAN
+// needs; before a real bus is used the PLL source moves to an HSE crystal (later work,
+// stm32g4_clock.hpp). The bit timing does not change: it depends only on the 170 MHz.
+#include <cstdint>
+
+#include "stm32g4_board_config.hpp"
 #include "stm32g4_driver_status.hpp"
+#include "stm32g4_fdcan_config.hpp"
+#include "stm32g4_frame_ring.hpp"
 
 namespace fuelpump::targets::stm32g4 {
 
+inline constexpr FdcanConfig kFdcanConfig = make_fdcan_config(board::kFdcanKernelClock_Hz, 1'000'000u, 5'000'000u, 800u);
+static_assert(kFdcanConfig.ok, "FDCAN bit timing");
+static_assert(kFdcanConfig.nominal.bitrate(board::kFdcanKernelClock_Hz) == 1'000'000u, "nominal bit rate");
+static_assert(kFdcanConfig.data.bitrate(board::kFdcanKernelClock_Hz) == 5'000'000u, "data bit rate");
+
+using RxRing = FrameRing<8u>;
+
+struct FdcanCounters {
+  std::uint32_t received;
+  std::uint32_t fifo_lost;       // RF0L / RF1L: a frame arrived while the FIFO was full
+  std::uint32_t bus_off;
+  std::uint32_t recoveries;
+};
+
 DriverStatus fdcan_init();
+// Main loop: counts a bus-off and restarts the controller (clearing INIT starts the
+// bus-off recovery sequence of 128 x 11 recessive bits).
+void fdcan_poll();
+
+RxRing& fdcan_rx_ring();
+const volatile FdcanCounters& fdcan_counters();
 
 }  // namespace fuelpump::targets::stm32g4

@@ -11,7 +11,9 @@
 //   kSafeStop  a stated loss: FuelCommand or DriveControl stale (50 ms, E2E
 //              timeout), DriveControl enable off, or the I/O link silent for
 //              io_timeout_us. PWM disabled (enable = false) at once; the fault
-//              flag says why. Recovery: automatic, as soon as the commands are
+//              flag says why. A phase current over overcurrent_trip_A stops
+//              the same way and stays latched until DriveControl.fault_reset.
+//              Recovery otherwise: automatic, as soon as the commands are
 //              valid again and SensorFrames arrive: the drive restarts from the
 //              next SensorFrame as if in steady state at the commanded flow
 //              (Drive::reset_steady), and recoveries() counts it.
@@ -39,6 +41,7 @@ struct AppConfig {
   core::DriveConfig<float> drive{};  // controller is taken from DriveControl
   std::uint64_t io_timeout_us = 20000;       // SensorFrame silence before a safe stop (wall clock)
   std::uint32_t telemetry_every_steps = 200; // 10 ms at 20 kHz
+  float overcurrent_trip_A = 90.0F;          // any phase: 1.5x the drive's 60 A limit
 };
 
 // Where the application's frames go. The Linux process sends them on its bus.
@@ -91,6 +94,7 @@ class FirmwareApp {
     } else if (r.ok() && r.kind == pr::CommandKind::kControl) {
       control_ = r.control;
       control_seen_ = true;
+      if (r.control.fault_reset) overcurrent_latched_ = false;
     }
     // A SensorFrame held for its command may go now.
     if (holding_) {
@@ -152,7 +156,9 @@ class FirmwareApp {
     return step_on(s, t, out);
   }
 
-  bool ready_to_start() const { return control_seen_ && control_.enable && fuel_accepted_ > fuel_at_start_; }
+  bool ready_to_start() const {
+    return control_seen_ && control_.enable && fuel_accepted_ > fuel_at_start_ && !overcurrent_latched_;
+  }
 
   // Lockstep: the FuelCommand this step needs has been accepted.
   bool command_ready() const {
@@ -170,7 +176,7 @@ class FirmwareApp {
     hal::to_sensor_inputs(s, in);
     const bool commands_ok = control_seen_ && control_.enable && !rx_.fuel_stale(t_us) && !rx_.control_stale(t_us);
     if (state_ != pr::DriveState::kRunning) {
-      if (!commands_ok) {
+      if (!commands_ok || overcurrent_latched_) {
         send_pwm_off(s, out);
         return false;
       }
@@ -190,6 +196,15 @@ class FirmwareApp {
       safe_stop(why, out);
       send_pwm_off(s, out);
       return false;
+    }
+    // Overcurrent: PWM off at once, latched until DriveControl asks for a fault reset.
+    for (float i : in.i_phase_A) {
+      if (i > cfg_.overcurrent_trip_A || i < -cfg_.overcurrent_trip_A) {
+        safe_stop(pr::kFaultOverCurrent, out);
+        overcurrent_latched_ = true;
+        send_pwm_off(s, out);
+        return false;
+      }
     }
     const core::DriveCommand<float> cmd = hal::to_drive_command<float>(fuel_, true);
     drive_.step(in, cmd, out_);
@@ -263,6 +278,7 @@ class FirmwareApp {
   bool have_sensor_ = false;
   bool holding_ = false;
   bool stepped_ = false;
+  bool overcurrent_latched_ = false;
 };
 
 }  // namespace fuelpump::app
