@@ -23,8 +23,9 @@ RxStatus E2eChannel::evaluate(const CanFrame& f, std::uint64_t now_us) {
   const std::uint8_t counter = e2e_counter(f.data);
   if (counter == kAliveCounterInvalid) return RxStatus::kBadCounter;
 
-  // Sequence. Start-up, reset() and a timed-out stream all start over.
-  if (has_ref_ && has_accepted_ && stale(now_us)) has_ref_ = false;
+  // Sequence. The reference counts only while the message is fresh: before the first
+  // accepted frame, after reset() and after a timeout the stream starts over.
+  if (has_ref_ && stale(now_us)) has_ref_ = false;
   if (has_ref_) {
     const auto delta = static_cast<std::uint8_t>((counter + kAliveCounterModulus - ref_) % kAliveCounterModulus);
     if (delta == 0U) return RxStatus::kRepeated;

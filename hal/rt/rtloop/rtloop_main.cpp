@@ -152,7 +152,7 @@ int main(int argc, char** argv) {
   fc::Drive<float>& d = *drive;
   fc::DriveOutput<float> out{};
   rt::run_periodic(pc, *stats, [&](rt::StepContext& c) {
-    d.step(stream.at(c.cycle), cmd, out);
+    d.step(stream.at(c.executed), cmd, out);  // the next sample, skipped periods or not
     c.slow = d.telemetry().slow_tick;
   });
 

@@ -68,7 +68,7 @@ void write_json_report(std::ostream& os, const ReportContext& ctx, const LoopSta
      << ", \"kernel_version\": " << json_string(s.kernel_version) << ", \"machine\": " << json_string(s.machine)
      << ", \"cpu_model\": " << json_string(s.cpu_model) << ", \"online_cpus\": " << s.online_cpus
      << ", \"clocksource\": " << json_string(s.clocksource) << ", \"preempt_rt\": " << boolean(s.preempt_rt)
-     << "},\n";
+     << ", \"sched_rt_runtime_us\": " << s.rt_runtime_us << ", \"sched_rt_period_us\": " << s.rt_period_us << "},\n";
   os << "  \"thread\": {\"cpu\": " << t.cpu << ", \"pinned\": " << boolean(t.pinned)
      << ", \"policy\": " << json_string(t.policy()) << ", \"priority\": " << t.priority
      << ", \"mlockall\": " << boolean(t.memory_locked) << ", \"stack_prefault_bytes\": " << t.prefaulted_stack_bytes

@@ -9,6 +9,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <string>
@@ -26,7 +27,7 @@ bool has_effective_capability(int bit) {
   std::string line;
   while (std::getline(f, line)) {
     if (line.rfind("CapEff:", 0) == 0) {
-      const unsigned long long caps = std::stoull(line.substr(7), nullptr, 16);
+      const unsigned long long caps = std::strtoull(line.c_str() + 7, nullptr, 16);
       return ((caps >> bit) & 1ULL) != 0;
     }
   }

@@ -3,6 +3,7 @@
 #include <sys/utsname.h>
 #include <unistd.h>
 
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
@@ -43,6 +44,8 @@ SystemInfo read_system_info() {
   const long n = sysconf(_SC_NPROCESSORS_ONLN);
   s.online_cpus = n > 0 ? static_cast<int>(n) : 0;
   s.preempt_rt = first_line("/sys/kernel/realtime") == "1" || s.kernel_version.find("PREEMPT_RT") != std::string::npos;
+  s.rt_runtime_us = std::strtol(first_line("/proc/sys/kernel/sched_rt_runtime_us").c_str(), nullptr, 10);
+  s.rt_period_us = std::strtol(first_line("/proc/sys/kernel/sched_rt_period_us").c_str(), nullptr, 10);
   return s;
 }
 

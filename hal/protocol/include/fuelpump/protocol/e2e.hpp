@@ -23,8 +23,9 @@
 //                                                  on this frame: its counter becomes the
 //                                                  reference, so the next frame (counter
 //                                                  + 1 .. + max_delta) is accepted again.
-//      No reference yet (start-up, reset(), or stale: nothing accepted for the
-//      timeout) -> any valid counter is taken as the reference and accepted.
+//      No reference while the message is stale (start-up before the first accepted
+//      frame, after reset(), or nothing accepted for the timeout): any valid counter
+//      is taken as the reference (and the frame accepted if its content is valid).
 //   6. a reserved bit set                       -> kBadReserved
 //   7. a signal outside its DBC range           -> kOutOfRange
 //   A frame that passes 1-4 and is not kRepeated always moves the reference (steps

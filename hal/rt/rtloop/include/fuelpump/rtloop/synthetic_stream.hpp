@@ -4,8 +4,10 @@
 // needs, as six phase currents, rotor angle, bus voltage and flowmeter.
 // One mechanical revolution is tabulated before the loop (the speed is rounded
 // so that a revolution is a whole number of periods, and the flow command is
-// the flow whose Eq.(11)-(12) speed that is); a cycle reads entry
-// cycle % size, so skipped periods advance the angle as real time does.
+// the flow whose Eq.(11)-(12) speed that is). Step n reads entry n % size:
+// fuelpump-rtloop passes the count of executed steps, so a skipped period does
+// not jump the angle and the drive always sees the same steady machine (its
+// observer assumes one period between samples).
 #include <cstddef>
 #include <cstdint>
 #include <vector>
