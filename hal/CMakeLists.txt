@@ -32,6 +32,9 @@ if(CMAKE_CROSSCOMPILING)
   return()
 endif()
 
+# Real-time execution and timing measurement on Linux (hal/rt/README.md).
+add_subdirectory(rt)
+
 set(FUELPUMP_HAL_LINUX_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/linux/linux_util.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/linux/socketcan_bus.cpp
