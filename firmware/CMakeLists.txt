@@ -13,7 +13,7 @@ target_link_libraries(fuelpump_app INTERFACE fuelpump_core fuelpump_hal)
 if(NOT CMAKE_CROSSCOMPILING)
   add_executable(fuelpump-fw linux/fw_main.cpp)
   target_include_directories(fuelpump-fw PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/linux)
-  target_link_libraries(fuelpump-fw PRIVATE fuelpump_app fuelpump_hal_linux fuelpump_warnings)
+  target_link_libraries(fuelpump-fw PRIVATE fuelpump_app fuelpump_hal_linux fuelpump_rt fuelpump_warnings)
 endif()
 
 # Per-target glue (startup, linker scripts, boards): cross builds only.

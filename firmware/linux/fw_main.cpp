@@ -20,6 +20,7 @@
 #include "fuelpump/app/firmware_app.hpp"
 #include "fuelpump/hal/bus_factory.hpp"
 #include "fuelpump/hal/candump_log.hpp"
+#include "fuelpump/rt/rt_thread.hpp"
 #include "firmware_step_log.hpp"
 #include "fuelpump_preview_gains_default.hpp"
 
@@ -49,7 +50,7 @@ class BusOutbox final : public fuelpump::app::Outbox {
 int usage(const char* why) {
   std::fprintf(stderr,
                "fuelpump-fw: %s\nusage: fuelpump-fw --bus BUS [--bus-log FILE] [--step-log FILE] [--max-steps N] "
-               "[--quiet]\n  BUS: %s\n",
+               "[--quiet] [--cpu N] [--priority P]\n  BUS: %s\n",
                why, fuelpump::hal::kBusSpecSyntax);
   return 2;
 }
@@ -64,6 +65,7 @@ int main(int argc, char** argv) {
   std::string step_log;
   std::size_t max_steps = 2000000;
   bool quiet = false;
+  int cpu = -1, priority = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&]() -> std::string { return i + 1 < argc ? argv[++i] : std::string(); };
@@ -78,6 +80,10 @@ int main(int argc, char** argv) {
       const std::string v = value();
       max_steps = std::strtoull(v.c_str(), &end, 10);
       if (v.empty() || *end != '\0' || max_steps == 0) return usage("--max-steps takes a positive integer");
+    } else if (a == "--cpu") {
+      cpu = std::atoi(value().c_str());
+    } else if (a == "--priority") {
+      priority = std::atoi(value().c_str());
     } else if (a == "--quiet") {
       quiet = true;
     } else {
@@ -117,6 +123,15 @@ int main(int argc, char** argv) {
   steps.reserve(max_steps);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
+  if (cpu >= 0 || priority > 0) {  // hal/rt: pinned, SCHED_FIFO, memory locked; says what it could not get
+    fuelpump::rt::RtThreadConfig rc;
+    rc.cpu = cpu;
+    rc.priority = priority;
+    rc.lock_memory = priority > 0;
+    const fuelpump::rt::RtSetupResult r = fuelpump::rt::setup_realtime_thread(rc);
+    std::fprintf(stderr, "fuelpump-fw: cpu %d, %s %d%s%s\n", r.cpu, r.fifo ? "SCHED_FIFO" : "SCHED_OTHER",
+                 r.priority, r.privileged ? "" : ", without privileges: ", r.notes.c_str());
+  }
   if (!quiet) std::fprintf(stderr, "fuelpump-fw: on %s, waiting for the engine controller\n", bus->name());
 
   fh::CanFrame frames[32];

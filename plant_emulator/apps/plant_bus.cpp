@@ -28,6 +28,7 @@
 #include "fuelpump/plant/params.hpp"
 #include "fuelpump/plant/plant.hpp"
 #include "fuelpump/protocol/codec.hpp"
+#include "fuelpump/rt/rt_thread.hpp"
 #include "scenario.hpp"
 
 namespace {
@@ -73,7 +74,8 @@ std::int64_t now_ns() {
 int bad(const std::string& why) {
   std::fprintf(stderr,
                "fuelpump-plant: %s\nusage: fuelpump-plant --bus BUS (--case ID | --scenario FILE) [--params FILE]\n"
-               "                      [--mode lockstep|realtime] [--log FILE] [--answer-timeout-ms MS]\n",
+               "                      [--mode lockstep|realtime] [--log FILE] [--answer-timeout-ms MS]\n"
+               "                      [--cpu N] [--priority P]\n",
                why.c_str());
   return kExitBadInput;
 }
@@ -83,6 +85,7 @@ int bad(const std::string& why) {
 int plant_bus_main(int argc, char** argv) {
   std::string bus_spec, case_id, scenario_file, params_file, log_file, mode = "lockstep";
   double answer_timeout_ms = 5000.0;
+  int cpu = -1, priority = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return bad(a + " needs a value");
@@ -94,6 +97,8 @@ int plant_bus_main(int argc, char** argv) {
     else if (a == "--log") log_file = v;
     else if (a == "--mode") mode = v;
     else if (a == "--answer-timeout-ms") answer_timeout_ms = std::atof(v.c_str());
+    else if (a == "--cpu") cpu = std::atoi(v.c_str());
+    else if (a == "--priority") priority = std::atoi(v.c_str());
     else return bad("unknown argument '" + a + "'");
   }
   if (bus_spec.empty()) return bad("--bus is required");
@@ -129,6 +134,15 @@ int plant_bus_main(int argc, char** argv) {
     return 1;
   }
   fh::Bus& bus = *opened.bus;
+  if (cpu >= 0 || priority > 0) {  // hal/rt: pinned, SCHED_FIFO, memory locked; says what it could not get
+    fuelpump::rt::RtThreadConfig rc;
+    rc.cpu = cpu;
+    rc.priority = priority;
+    rc.lock_memory = priority > 0;
+    const fuelpump::rt::RtSetupResult r = fuelpump::rt::setup_realtime_thread(rc);
+    std::fprintf(stderr, "fuelpump-plant: cpu %d, %s %d%s%s\n", r.cpu, r.fifo ? "SCHED_FIFO" : "SCHED_OTHER",
+                 r.priority, r.privileged ? "" : ", without privileges: ", r.notes.c_str());
+  }
   std::vector<Row> rows;
   rows.reserve(steps + 1);
   fp::InverterCommand held{};  // disabled until the firmware answers
