@@ -20,6 +20,7 @@
 #include "fuelpump/app/firmware_app.hpp"
 #include "fuelpump/hal/bus_factory.hpp"
 #include "fuelpump/hal/candump_log.hpp"
+#include "fuelpump/rt/clock.hpp"
 #include "fuelpump/rt/rt_thread.hpp"
 #include "firmware_step_log.hpp"
 #include "fuelpump_preview_gains_default.hpp"
@@ -29,11 +30,7 @@ namespace {
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-std::uint64_t monotonic_us() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::uint64_t>(ts.tv_sec) * 1000000U + static_cast<std::uint64_t>(ts.tv_nsec) / 1000U;
-}
+std::uint64_t monotonic_us() { return static_cast<std::uint64_t>(fuelpump::rt::monotonic_ns() / 1000); }
 
 class BusOutbox final : public fuelpump::app::Outbox {
  public:
@@ -123,15 +120,7 @@ int main(int argc, char** argv) {
   steps.reserve(max_steps);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
-  if (cpu >= 0 || priority > 0) {  // hal/rt: pinned, SCHED_FIFO, memory locked; says what it could not get
-    fuelpump::rt::RtThreadConfig rc;
-    rc.cpu = cpu;
-    rc.priority = priority;
-    rc.lock_memory = priority > 0;
-    const fuelpump::rt::RtSetupResult r = fuelpump::rt::setup_realtime_thread(rc);
-    std::fprintf(stderr, "fuelpump-fw: cpu %d, %s %d%s%s\n", r.cpu, r.fifo ? "SCHED_FIFO" : "SCHED_OTHER",
-                 r.priority, r.privileged ? "" : ", without privileges: ", r.notes.c_str());
-  }
+  if (cpu >= 0 || priority > 0) fuelpump::rt::setup_process_thread("fuelpump-fw", cpu, priority);
   if (!quiet) std::fprintf(stderr, "fuelpump-fw: on %s, waiting for the engine controller\n", bus->name());
 
   fh::CanFrame frames[32];

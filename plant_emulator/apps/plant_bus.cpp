@@ -28,6 +28,7 @@
 #include "fuelpump/plant/params.hpp"
 #include "fuelpump/plant/plant.hpp"
 #include "fuelpump/protocol/codec.hpp"
+#include "fuelpump/rt/clock.hpp"
 #include "fuelpump/rt/rt_thread.hpp"
 #include "scenario.hpp"
 
@@ -65,11 +66,7 @@ bool write_log(const std::string& path, const std::vector<Row>& rows) {
   return std::fclose(f) == 0;
 }
 
-std::int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
+std::int64_t now_ns() { return fuelpump::rt::monotonic_ns(); }
 
 int bad(const std::string& why) {
   std::fprintf(stderr,
@@ -134,15 +131,7 @@ int plant_bus_main(int argc, char** argv) {
     return 1;
   }
   fh::Bus& bus = *opened.bus;
-  if (cpu >= 0 || priority > 0) {  // hal/rt: pinned, SCHED_FIFO, memory locked; says what it could not get
-    fuelpump::rt::RtThreadConfig rc;
-    rc.cpu = cpu;
-    rc.priority = priority;
-    rc.lock_memory = priority > 0;
-    const fuelpump::rt::RtSetupResult r = fuelpump::rt::setup_realtime_thread(rc);
-    std::fprintf(stderr, "fuelpump-plant: cpu %d, %s %d%s%s\n", r.cpu, r.fifo ? "SCHED_FIFO" : "SCHED_OTHER",
-                 r.priority, r.privileged ? "" : ", without privileges: ", r.notes.c_str());
-  }
+  if (cpu >= 0 || priority > 0) fuelpump::rt::setup_process_thread("fuelpump-plant", cpu, priority);
   std::vector<Row> rows;
   rows.reserve(steps + 1);
   fp::InverterCommand held{};  // disabled until the firmware answers

@@ -23,6 +23,7 @@
 #include "fuelpump/hal/bus_factory.hpp"
 #include "fuelpump/protocol/codec.hpp"
 #include "fuelpump/protocol/e2e.hpp"
+#include "fuelpump/rt/clock.hpp"
 #include "scenario.hpp"
 
 namespace {
@@ -34,11 +35,7 @@ namespace fs = fuelpump::sim;
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
 
-std::int64_t now_ns() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<std::int64_t>(ts.tv_sec) * 1000000000LL + ts.tv_nsec;
-}
+std::int64_t now_ns() { return fuelpump::rt::monotonic_ns(); }
 
 int bad(const std::string& why) {
   std::fprintf(stderr,

@@ -1,3 +1,4 @@
+#include <cstdio>
 #include "fuelpump/rt/rt_thread.hpp"
 
 #include <fcntl.h>
@@ -182,6 +183,17 @@ RtSetupResult setup_realtime_thread(const RtThreadConfig& cfg) {
     }
     std::fflush(cfg.notice);
   }
+  return r;
+}
+
+RtSetupResult setup_process_thread(const char* program, int cpu, int priority) {
+  RtThreadConfig rc;
+  rc.cpu = cpu;
+  rc.priority = priority;
+  rc.lock_memory = priority > 0;
+  const RtSetupResult r = setup_realtime_thread(rc);
+  std::fprintf(stderr, "%s: cpu %d, %s %d%s%s\n", program, r.cpu, r.fifo ? "SCHED_FIFO" : "SCHED_OTHER", r.priority,
+               r.privileged ? "" : ", without privileges: ", r.notes.c_str());
   return r;
 }
 

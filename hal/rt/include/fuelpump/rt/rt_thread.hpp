@@ -48,6 +48,11 @@ struct RtSetupResult {
 
 RtSetupResult setup_realtime_thread(const RtThreadConfig& cfg);
 
+// For a process's main thread from its command line (the HIL firmware and plant):
+// pin to cpu (-1: no pin), SCHED_FIFO at priority (0: stay SCHED_OTHER), memory
+// locked with FIFO; one stderr line "<program>: cpu N, SCHED_FIFO P" plus what was refused.
+RtSetupResult setup_process_thread(const char* program, int cpu, int priority);
+
 // "EPERM", "ENOMEM", ... (or the number) for reports.
 std::string errno_name(int e);
 
