@@ -1,4 +1,3 @@
-#include <cstdio>
 #include "fuelpump/rt/rt_thread.hpp"
 
 #include <fcntl.h>
@@ -10,6 +9,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
