@@ -19,6 +19,8 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <memory>
 #include <ctime>
 #include <string>
 #include <vector>
@@ -29,7 +31,10 @@
 #include "fuelpump/plant/plant.hpp"
 #include "fuelpump/protocol/codec.hpp"
 #include "fuelpump/rt/clock.hpp"
+#include "fuelpump/rt/periodic.hpp"
+#include "fuelpump/rt/report.hpp"
 #include "fuelpump/rt/rt_thread.hpp"
+#include "fuelpump/rt/system_info.hpp"
 #include "scenario.hpp"
 
 namespace {
@@ -83,6 +88,8 @@ int plant_bus_main(int argc, char** argv) {
   std::string bus_spec, case_id, scenario_file, params_file, log_file, mode = "lockstep";
   double answer_timeout_ms = 5000.0;
   int cpu = -1, priority = 0;
+  double duration_s = -1.0, threshold_us = 0.0;
+  std::string timing_json, timing_hist;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (i + 1 >= argc) return bad(a + " needs a value");
@@ -96,6 +103,10 @@ int plant_bus_main(int argc, char** argv) {
     else if (a == "--answer-timeout-ms") answer_timeout_ms = std::atof(v.c_str());
     else if (a == "--cpu") cpu = std::atoi(v.c_str());
     else if (a == "--priority") priority = std::atoi(v.c_str());
+    else if (a == "--duration-s") duration_s = std::atof(v.c_str());
+    else if (a == "--deadline-threshold-us") threshold_us = std::atof(v.c_str());
+    else if (a == "--timing-json") timing_json = v;
+    else if (a == "--timing-hist") timing_hist = v;
     else return bad("unknown argument '" + a + "'");
   }
   if (bus_spec.empty()) return bad("--bus is required");
@@ -121,7 +132,7 @@ int plant_bus_main(int argc, char** argv) {
   fp::Plant plant(pp);
   plant.reset_steady(sc.start_flow_m3_s);
   const double tf = plant.pwm_period_s();
-  const auto steps = static_cast<std::uint64_t>(std::llround(sc.duration_s / tf));
+  const auto steps = static_cast<std::uint64_t>(std::llround((duration_s > 0.0 ? duration_s : sc.duration_s) / tf));
 
   fh::BusOptions opt;
   opt.rx_ids.assign(std::begin(pr::kPlantRxIds), std::end(pr::kPlantRxIds));
@@ -131,7 +142,8 @@ int plant_bus_main(int argc, char** argv) {
     return 1;
   }
   fh::Bus& bus = *opened.bus;
-  if (cpu >= 0 || priority > 0) fuelpump::rt::setup_process_thread("fuelpump-plant", cpu, priority);
+  fuelpump::rt::RtSetupResult rts{};
+  if (cpu >= 0 || priority > 0) rts = fuelpump::rt::setup_process_thread("fuelpump-plant", cpu, priority);
   std::vector<Row> rows;
   rows.reserve(steps + 1);
   fp::InverterCommand held{};  // disabled until the firmware answers
@@ -139,14 +151,50 @@ int plant_bus_main(int argc, char** argv) {
   fh::CanFrame frames[32];
   const bool realtime = mode == "realtime";
   const std::int64_t period_ns = std::llround(tf * 1e9);
-  std::int64_t deadline = now_ns() + 100 * period_ns;
-  std::vector<std::int64_t> lateness_ns;  // real time: send of frame k - its deadline
-  if (realtime) lateness_ns.reserve(steps + 1);
   const std::int64_t wall_start = now_ns();
 
-  for (std::uint64_t k = 0; k <= steps; ++k) {
+  std::unique_ptr<fuelpump::rt::LoopStats> stats;
+  fuelpump::rt::PeriodicConfig pc;
+  if (realtime) {
+    // The rig's time base: hal/rt's periodic loop on absolute deadlines. Each cycle takes
+    // the answers that arrived during the last period (the newest wins; an answer to the
+    // last frame missing is a late answer, and the previous duties are held), integrates
+    // that period, and sends the next SensorFrame.
+    stats = std::make_unique<fuelpump::rt::LoopStats>();
+    pc.period_ns = period_ns;
+    pc.periods = steps + 1;
+    pc.deadline_threshold_ns = static_cast<std::int64_t>(threshold_us * 1e3);
+    std::uint64_t k = 0;
+    bool answered = false;
+    fuelpump::rt::run_periodic(pc, *stats, [&](fuelpump::rt::StepContext& c) {
+      int n = 0;
+      while ((n = bus.receive(frames, 32, 0)) > 0) {
+        for (int i = 0; i < n; ++i) {
+          pr::PwmCommand p{};
+          if (pr::decode(frames[i], p) != pr::RxStatus::kOk) {
+            ++bad_frames;
+            continue;
+          }
+          fh::to_inverter_command(p, held);
+          answered = answered || (k > 0 && p.sensor_counter == static_cast<std::uint32_t>(k - 1));
+        }
+      }
+      if (k > 0) {
+        if (!answered) ++late;
+        plant.step(held);
+      }
+      answered = false;
+      fh::CanFrame sf{};
+      pr::encode(fh::to_sensor_frame(plant.sample(), static_cast<std::uint32_t>(k)), sf);
+      bus.send(sf);
+      rows.push_back(row_of(plant));
+      ++k;
+      c.stop = k > steps;
+    });
+    missed = stats->deadline_misses + stats->skipped_periods;
+  }
+  for (std::uint64_t k = 0; !realtime && k <= steps; ++k) {
     const auto counter = static_cast<std::uint32_t>(k);
-    if (realtime && k > 0) lateness_ns.push_back(now_ns() - deadline);
     fh::CanFrame sf{};
     pr::encode(fh::to_sensor_frame(plant.sample(), counter), sf);
     if (!bus.send(sf)) {
@@ -156,46 +204,25 @@ int plant_bus_main(int argc, char** argv) {
     rows.push_back(row_of(plant));
     if (k == steps) break;
     bool answered = false;
-    if (realtime) {
-      deadline += period_ns;
-      // take whatever arrives until the next deadline; the newest answer wins
-      while (true) {
-        const std::int64_t left = deadline - now_ns();
-        if (left <= 0) break;
-        const int n = bus.receive(frames, 32, static_cast<int>(left / 1000));
-        for (int i = 0; i < n; ++i) {
-          pr::PwmCommand p{};
-          if (pr::decode(frames[i], p) != pr::RxStatus::kOk) {
-            ++bad_frames;
-            continue;
-          }
-          fh::to_inverter_command(p, held);
-          answered = answered || p.sensor_counter == counter;
-        }
+    const std::int64_t give_up = now_ns() + static_cast<std::int64_t>(answer_timeout_ms * 1e6);
+    while (!answered) {
+      const std::int64_t left = give_up - now_ns();
+      if (left <= 0) {
+        std::fprintf(stderr, "fuelpump-plant: no answer to SensorFrame %llu within %.0f ms\n",
+                     static_cast<unsigned long long>(k), answer_timeout_ms);
+        if (!log_file.empty()) write_log(log_file, rows);
+        return kExitNoAnswer;
       }
-      if (!answered) ++late;
-      if (now_ns() - deadline > period_ns) ++missed;  // stays on the absolute grid: late periods are short
-    } else {
-      const std::int64_t give_up = now_ns() + static_cast<std::int64_t>(answer_timeout_ms * 1e6);
-      while (!answered) {
-        const std::int64_t left = give_up - now_ns();
-        if (left <= 0) {
-          std::fprintf(stderr, "fuelpump-plant: no answer to SensorFrame %llu within %.0f ms\n",
-                       static_cast<unsigned long long>(k), answer_timeout_ms);
-          if (!log_file.empty()) write_log(log_file, rows);
-          return kExitNoAnswer;
-        }
-        const int n = bus.receive(frames, 32, static_cast<int>(std::min<std::int64_t>(left / 1000, 100000)));
-        for (int i = 0; i < n; ++i) {
-          pr::PwmCommand p{};
-          if (pr::decode(frames[i], p) != pr::RxStatus::kOk) {
-            ++bad_frames;
-          } else if (p.sensor_counter != counter) {
-            ++stale_answers;  // an answer to another frame is never applied
-          } else {
-            fh::to_inverter_command(p, held);
-            answered = true;
-          }
+      const int n = bus.receive(frames, 32, static_cast<int>(std::min<std::int64_t>(left / 1000, 100000)));
+      for (int i = 0; i < n; ++i) {
+        pr::PwmCommand p{};
+        if (pr::decode(frames[i], p) != pr::RxStatus::kOk) {
+          ++bad_frames;
+        } else if (p.sensor_counter != counter) {
+          ++stale_answers;  // an answer to another frame is never applied
+        } else {
+          fh::to_inverter_command(p, held);
+          answered = true;
         }
       }
     }
@@ -204,12 +231,21 @@ int plant_bus_main(int argc, char** argv) {
   const double wall_s = static_cast<double>(now_ns() - wall_start) * 1e-9;
   std::fprintf(stderr, "fuelpump-plant: %.3f s wall clock, %.0f periods per second (%.2fx the PWM rate)\n", wall_s,
                static_cast<double>(steps) / wall_s, static_cast<double>(steps) / wall_s * tf);
-  if (!lateness_ns.empty()) {
-    std::vector<std::int64_t> l = lateness_ns;
-    std::sort(l.begin(), l.end());
-    auto pct = [&](double q) { return static_cast<double>(l[static_cast<std::size_t>(q * static_cast<double>(l.size() - 1))]) * 1e-3; };
+  if (stats) {
+    const auto us = [&](const fuelpump::rt::Histogram& h, double q) { return static_cast<double>(h.percentile_ns(q)) * 1e-3; };
     std::fprintf(stderr, "fuelpump-plant: period start lateness p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n",
-                 pct(0.5), pct(0.99), pct(0.999), static_cast<double>(l.back()) * 1e-3);
+                 us(stats->latency, 0.5), us(stats->latency, 0.99), us(stats->latency, 0.999),
+                 static_cast<double>(stats->latency.max_ns()) * 1e-3);
+    fuelpump::rt::ReportContext ctx{"fuelpump-plant (HIL real time)", fuelpump::rt::read_system_info(), rts, pc, 0,
+                                    {{"late_answers", std::to_string(late)}, {"bad_frames", std::to_string(bad_frames)}}};
+    if (!timing_json.empty()) {
+      std::ofstream js(timing_json);
+      fuelpump::rt::write_json_report(js, ctx, *stats);
+    }
+    if (!timing_hist.empty()) {
+      std::ofstream hs(timing_hist);
+      fuelpump::rt::write_histogram_csv(hs, *stats);
+    }
   }
   std::fprintf(stderr,
                "fuelpump-plant: %s, %llu periods, %llu late answers, %llu missed deadlines, %llu answers to other "
