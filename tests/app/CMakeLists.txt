@@ -13,7 +13,8 @@ foreach(ctrl pi smc pasmc)
   add_test(NAME hil.lockstep_udp_${ctrl}
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_lockstep.sh ${PROJECT_SOURCE_DIR}/tools/hil
             $<TARGET_FILE_DIR:fuelpump-sim> ${dir} ${ctrl})
-  set_tests_properties(hil.lockstep_udp_${ctrl} PROPERTIES LABELS hil TIMEOUT 120 RESOURCE_LOCK hil_udp_ports)
+  # also `timing`: the lockstep mode never misses (whatever the host load)
+  set_tests_properties(hil.lockstep_udp_${ctrl} PROPERTIES LABELS "hil;timing" TIMEOUT 120 RESOURCE_LOCK hil_udp_ports)
 endforeach()
 add_test(NAME hil.emulator_killed_and_restarted
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_kill_restart.sh $<TARGET_FILE_DIR:fuelpump-sim>

@@ -9,4 +9,9 @@ cmp "$out/sim.csv" "$out/run.csv"
 cmp "$out/sim.json" "$out/metrics.json"
 lines=$(wc -l < "$out/run.csv")
 [ "$lines" -eq 8002 ] || { echo "run.csv has $lines lines, expected 8002"; exit 1; }
-echo "$ctrl: run.csv and metrics.json bit-identical to fuelpump-sim ($lines lines)"
+# lockstep never misses: every SensorFrame answered, none lost on the link
+grep -q ' 0 late answers, 0 missed deadlines, 0 answers to other frames, 0 bad frames' "$out/plant.log" \
+  || { cat "$out/plant.log"; echo "lockstep: the plant saw late or stray answers"; exit 1; }
+grep -q '8001 steps, 8001 sensor frames (0 lost, 0 repeated, 0 bad)' "$out/fw.log" \
+  || { cat "$out/fw.log"; echo "lockstep: the firmware missed SensorFrames"; exit 1; }
+echo "$ctrl: run.csv and metrics.json bit-identical to fuelpump-sim ($lines lines), no frame late or lost"
