@@ -7,8 +7,9 @@
 //   fuelpump-fw --bus BUS [--bus-log FILE] [--step-log FILE] [--max-steps N] [--quiet]
 //
 // --step-log writes, at exit, one CSV row per drive step (firmware_step_log.hpp
-// columns) for tools/hil's report; rows are kept in memory while running
-// (--max-steps of them, default 2e6) so the loop does no file I/O.
+// columns) for tools/hil's report, and --bus-log every frame (candump -l); both
+// are kept in preallocated memory while running (--max-steps steps, three frames
+// a step) so the loop does no file I/O.
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -42,6 +43,51 @@ class BusOutbox final : public fuelpump::app::Outbox {
 
  private:
   fuelpump::hal::Bus& bus_;
+};
+
+// Every frame sent and received, kept in memory (preallocated) and written as
+// candump -l at exit: no file I/O on the fast path. Frames beyond the capacity
+// are counted, never silently lost.
+class RecordingBus final : public fuelpump::hal::Bus {
+ public:
+  RecordingBus(fuelpump::hal::Bus& inner, std::size_t capacity) : inner_(inner) { rec_.reserve(capacity); }
+  using Bus::receive;
+  bool send(const fuelpump::hal::CanFrame& f) override {
+    keep(f, fuelpump::hal::realtime_ns());
+    return inner_.send(f);
+  }
+  int receive(fuelpump::hal::CanFrame* out, int max, int timeout_us, std::int64_t* stamps_ns) override {
+    std::int64_t local[64];
+    std::int64_t* stamps = stamps_ns != nullptr ? stamps_ns : local;
+    const int n = inner_.receive(out, stamps_ns != nullptr ? max : (max > 64 ? 64 : max), timeout_us, stamps);
+    for (int i = 0; i < n; ++i) keep(out[i], stamps[i]);
+    return n;
+  }
+  const char* name() const override { return inner_.name(); }
+  const char* last_error() const override { return inner_.last_error(); }
+  fuelpump::hal::BusStats stats() const override { return inner_.stats(); }
+  bool write(fuelpump::hal::CandumpWriter& w) const {
+    bool ok = true;
+    for (const Rec& r : rec_) ok = w.write(r.frame, r.stamp_ns) && ok;
+    return w.flush() && ok;
+  }
+  std::uint64_t dropped() const { return dropped_; }
+
+ private:
+  struct Rec {
+    fuelpump::hal::CanFrame frame;
+    std::int64_t stamp_ns;
+  };
+  void keep(const fuelpump::hal::CanFrame& f, std::int64_t stamp_ns) {
+    if (rec_.size() < rec_.capacity()) {
+      rec_.push_back({f, stamp_ns});
+    } else {
+      ++dropped_;
+    }
+  }
+  fuelpump::hal::Bus& inner_;
+  std::vector<Rec> rec_;
+  std::uint64_t dropped_ = 0;
 };
 
 int usage(const char* why) {
@@ -97,7 +143,7 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::unique_ptr<fh::CandumpWriter> log;
-  std::unique_ptr<fh::LoggingBus> logging;
+  std::unique_ptr<RecordingBus> recording;
   fh::Bus* bus = opened.bus.get();
   if (!bus_log.empty()) {
     std::string err;
@@ -107,8 +153,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "fuelpump-fw: %s\n", err.c_str());
       return 1;
     }
-    logging = std::make_unique<fh::LoggingBus>(*bus, *log);
-    bus = logging.get();
+    recording = std::make_unique<RecordingBus>(*bus, 3 * max_steps + 1024);  // sensor + pwm + commands
+    bus = recording.get();
   }
 
   fa::AppConfig cfg;
@@ -118,6 +164,7 @@ int main(int argc, char** argv) {
   BusOutbox outbox(*bus);
   std::vector<fuelpump::fw::StepRecord> steps;
   steps.reserve(max_steps);
+  std::uint64_t steps_not_logged = 0;
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
   if (cpu >= 0 || priority > 0) fuelpump::rt::setup_process_thread("fuelpump-fw", cpu, priority);
@@ -131,8 +178,12 @@ int main(int argc, char** argv) {
       return 1;
     }
     for (int i = 0; i < n; ++i) {
-      if (app.on_frame(frames[i], monotonic_us(), outbox) && steps.size() < max_steps) {
-        steps.push_back(fuelpump::fw::step_record(app));
+      if (app.on_frame(frames[i], monotonic_us(), outbox)) {
+        if (steps.size() < max_steps) {
+          steps.push_back(fuelpump::fw::step_record(app));
+        } else {
+          ++steps_not_logged;
+        }
       }
     }
     app.poll(monotonic_us(), outbox);
@@ -158,7 +209,17 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(c.recoveries), app.commands().rejects().total(),
                  static_cast<unsigned long long>(outbox.failed));
   }
-  if (log) log->flush();
+  if (steps_not_logged != 0U) {
+    std::fprintf(stderr, "fuelpump-fw: step log full: %llu steps not logged (raise --max-steps)\n",
+                 static_cast<unsigned long long>(steps_not_logged));
+  }
+  if (recording) {
+    if (!recording->write(*log)) std::fprintf(stderr, "fuelpump-fw: cannot write %s\n", bus_log.c_str());
+    if (recording->dropped() != 0U) {
+      std::fprintf(stderr, "fuelpump-fw: bus log full: %llu frames not logged (raise --max-steps)\n",
+                   static_cast<unsigned long long>(recording->dropped()));
+    }
+  }
   if (!step_log.empty() && !fuelpump::fw::write_step_log(step_log, steps)) {
     std::fprintf(stderr, "fuelpump-fw: cannot write %s\n", step_log.c_str());
     return 1;
