@@ -22,6 +22,7 @@
 #include "fuelpump/hal/bus_factory.hpp"
 #include "fuelpump/hal/candump_log.hpp"
 #include "fuelpump/rt/clock.hpp"
+#include "fuelpump/rt/options.hpp"
 #include "fuelpump/rt/rt_thread.hpp"
 #include "firmware_step_log.hpp"
 #include "fuelpump_preview_gains_default.hpp"
@@ -123,10 +124,13 @@ int main(int argc, char** argv) {
       const std::string v = value();
       max_steps = std::strtoull(v.c_str(), &end, 10);
       if (v.empty() || *end != '\0' || max_steps == 0) return usage("--max-steps takes a positive integer");
-    } else if (a == "--cpu") {
-      cpu = std::atoi(value().c_str());
-    } else if (a == "--priority") {
-      priority = std::atoi(value().c_str());
+    } else if (a == "--cpu" || a == "--priority") {
+      long long n = 0;
+      const std::string v = value();
+      if (!fuelpump::rt::parse_int(v, n) || n < (a == "--cpu" ? -1 : 0) || n > 99) {
+        return usage((a + ": '" + v + "' is not a valid value").c_str());
+      }
+      (a == "--cpu" ? cpu : priority) = static_cast<int>(n);
     } else if (a == "--quiet") {
       quiet = true;
     } else {

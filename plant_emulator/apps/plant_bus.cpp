@@ -31,10 +31,12 @@
 #include "fuelpump/plant/plant.hpp"
 #include "fuelpump/protocol/codec.hpp"
 #include "fuelpump/rt/clock.hpp"
+#include "fuelpump/rt/options.hpp"
 #include "fuelpump/rt/periodic.hpp"
 #include "fuelpump/rt/report.hpp"
 #include "fuelpump/rt/rt_thread.hpp"
 #include "fuelpump/rt/system_info.hpp"
+#include "plant_errors.hpp"
 #include "scenario.hpp"
 
 namespace {
@@ -100,11 +102,14 @@ int plant_bus_main(int argc, char** argv) {
     else if (a == "--params") params_file = v;
     else if (a == "--log") log_file = v;
     else if (a == "--mode") mode = v;
-    else if (a == "--answer-timeout-ms") answer_timeout_ms = std::atof(v.c_str());
-    else if (a == "--cpu") cpu = std::atoi(v.c_str());
-    else if (a == "--priority") priority = std::atoi(v.c_str());
-    else if (a == "--duration-s") duration_s = std::atof(v.c_str());
-    else if (a == "--deadline-threshold-us") threshold_us = std::atof(v.c_str());
+    else if (a == "--answer-timeout-ms") { if (!fuelpump::rt::parse_double(v, answer_timeout_ms)) return bad(a + ": '" + v + "' is not a number"); }
+    else if (a == "--cpu" || a == "--priority") {
+      long long n = 0;
+      if (!fuelpump::rt::parse_int(v, n) || n < (a == "--cpu" ? -1 : 0) || n > 99) return bad(a + ": '" + v + "' is not a valid value");
+      (a == "--cpu" ? cpu : priority) = static_cast<int>(n);
+    }
+    else if (a == "--duration-s") { if (!fuelpump::rt::parse_double(v, duration_s) || !(duration_s > 0.0)) return bad(a + ": '" + v + "' is not a positive number"); }
+    else if (a == "--deadline-threshold-us") { if (!fuelpump::rt::parse_double(v, threshold_us) || threshold_us < 0.0) return bad(a + ": '" + v + "' is not a number >= 0"); }
     else if (a == "--timing-json") timing_json = v;
     else if (a == "--timing-hist") timing_hist = v;
     else return bad("unknown argument '" + a + "'");
@@ -123,12 +128,7 @@ int plant_bus_main(int argc, char** argv) {
     std::fprintf(stderr, "fuelpump-plant: %s\n", e.what());
     return kExitBadInput;
   }
-  const fs::PlantErrors& e = sc.plant_errors;
-  pp.motor.R_ohm = e.R_ohm(pp.motor.R_ohm);
-  pp.motor.L_H = e.L_H(pp.motor.L_H);
-  pp.motor.J_kg_m2 = e.J_kg_m2(pp.motor.J_kg_m2);
-  pp.motor.B_Nm_s = e.B_N_m_s(pp.motor.B_Nm_s);
-  pp.motor.psi_Wb = e.psi_Wb(pp.motor.psi_Wb);
+  pp = fs::apply_plant_errors(pp, sc.plant_errors);
   fp::Plant plant(pp);
   plant.reset_steady(sc.start_flow_m3_s);
   const double tf = plant.pwm_period_s();

@@ -7,7 +7,7 @@ target_include_directories(fuelpump-fadec PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fuelpump-fadec PRIVATE fuelpump_hal_linux fuelpump_scenario fuelpump_rt fuelpump_warnings)
 
 add_executable(fuelpump-hil-report hil_report_main.cpp)
-target_link_libraries(fuelpump-hil-report PRIVATE fuelpump_closed_loop fuelpump_warnings)
+target_link_libraries(fuelpump-hil-report PRIVATE fuelpump_closed_loop fuelpump_rt fuelpump_warnings)
 
 add_executable(fuelpump-frame frame_main.cpp)
 target_include_directories(fuelpump-frame PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -24,6 +24,7 @@
 #include "fuelpump/protocol/codec.hpp"
 #include "fuelpump/protocol/e2e.hpp"
 #include "fuelpump/rt/clock.hpp"
+#include "fuelpump/rt/options.hpp"
 #include "scenario.hpp"
 
 namespace {
@@ -64,9 +65,9 @@ int main(int argc, char** argv) {
     else if (a == "--case") case_id = v;
     else if (a == "--scenario") scenario_file = v;
     else if (a == "--controller") controller = v;
-    else if (a == "--preview-ms") preview_ms = std::atof(v.c_str());
+    else if (a == "--preview-ms") { if (!fuelpump::rt::parse_double(v, preview_ms)) return bad(a + ": '" + v + "' is not a number"); }
     else if (a == "--mode") mode = v;
-    else if (a == "--duration-s") duration_s = std::atof(v.c_str());
+    else if (a == "--duration-s") { if (!fuelpump::rt::parse_double(v, duration_s) || !(duration_s > 0.0)) return bad(a + ": '" + v + "' is not a positive number"); }
     else return bad("unknown argument '" + a + "'");
   }
   if (bus_spec.empty()) return bad("--bus is required");

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "closed_loop.hpp"
+#include "fuelpump/rt/options.hpp"
 
 namespace fs = fuelpump::sim;
 
@@ -84,7 +85,7 @@ int main(int argc, char** argv) {
     if (a == "--case") case_id = v;
     else if (a == "--scenario") scenario_file = v;
     else if (a == "--controller") controller = v;
-    else if (a == "--preview-ms") preview_ms = std::atof(v.c_str());
+    else if (a == "--preview-ms") { if (!fuelpump::rt::parse_double(v, preview_ms) || preview_ms < 0.0) return bad(a + ": '" + v + "' is not a number >= 0"); }
     else if (a == "--plant-log") plant_log = v;
     else if (a == "--fw-log") fw_log = v;
     else if (a == "--csv") csv_out = v;

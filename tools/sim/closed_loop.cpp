@@ -1,6 +1,7 @@
 #include "closed_loop.hpp"
 
 #include "fcc_link.hpp"
+#include "plant_errors.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -13,13 +14,10 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kRadSToRpm = 60.0 / (2.0 * kPi);
 
-plant::PlantParams apply_errors(plant::PlantParams p, const PlantErrors& e) {
-  p.motor.R_ohm = e.R_ohm(p.motor.R_ohm);
-  p.motor.L_H = e.L_H(p.motor.L_H);
-  p.motor.J_kg_m2 = e.J_kg_m2(p.motor.J_kg_m2);
-  p.motor.B_Nm_s = e.B_N_m_s(p.motor.B_Nm_s);
-  p.motor.psi_Wb = e.psi_Wb(p.motor.psi_Wb);
-  return p;
+// The PWM rate in whole hertz: the firmware's float period (4.99999987e-05 s) is
+// neither the plant's period nor the one the checked-in design used.
+double pwm_frequency_hz(const core::DriveConfig<Scalar>& cfg) {
+  return std::round(1.0 / static_cast<double>(cfg.pwm_period_s));
 }
 }  // namespace
 
@@ -72,7 +70,7 @@ core::DriveConfig<Scalar> make_drive_config(const RunOptions& opt, design::Desig
   // The slow period in double from the PWM frequency (20 kHz / 10 = 0.5 ms exactly):
   // the float period would give gains that differ in the last bits from the
   // checked-in design the target builds use.
-  const double pwm_hz = std::round(1.0 / static_cast<double>(cfg.pwm_period_s));
+  const double pwm_hz = pwm_frequency_hz(cfg);
   spec.slow_period_s = static_cast<double>(cfg.slow_divider) / pwm_hz;
   spec.preview_s = opt.preview_ms * 1e-3;
   const design::DesignResult d = design::design_preview_servo(spec);
@@ -164,9 +162,8 @@ void finish_result(RunResult& res, const Scenario& sc, const plant::PlantParams&
 }
 
 plant::PlantParams scenario_plant(const Scenario& sc, const RunOptions& opt, const core::DriveConfig<Scalar>& cfg) {
-  plant::PlantParams pp = apply_errors(opt.plant, sc.plant_errors);
-  // whole hertz: the firmware's float period (4.99999987e-05 s) is not the plant's
-  pp.inverter.f_pwm_Hz = std::round(1.0 / static_cast<double>(cfg.pwm_period_s));
+  plant::PlantParams pp = apply_plant_errors(opt.plant, sc.plant_errors);
+  pp.inverter.f_pwm_Hz = pwm_frequency_hz(cfg);
   return pp;
 }
 
@@ -179,7 +176,7 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
 
   // The preview horizon in double, as the engine controller sends it; commands
   // reach the drive rounded as the FuelCommand frame carries them.
-  const double pwm_hz = std::round(1.0 / static_cast<double>(cfg.pwm_period_s));
+  const double pwm_hz = pwm_frequency_hz(cfg);
   const double preview_s = static_cast<double>(res.design.preview_steps) * static_cast<double>(cfg.slow_divider) / pwm_hz;
   core::Drive<Scalar> drive;
   drive.configure(cfg);

@@ -6,8 +6,6 @@
 
 namespace fuelpump::rt {
 
-namespace {
-
 bool parse_double(const std::string& s, double& v) {
   if (s.empty()) return false;
   char* end = nullptr;
@@ -21,6 +19,8 @@ bool parse_int(const std::string& s, long long& v) {
   v = std::strtoll(s.c_str(), &end, 10);
   return end != nullptr && *end == '\0';
 }
+
+namespace {
 
 // "10", "10s", "500ms", "250us", "2min" -> seconds
 bool parse_duration_s(const std::string& s, double& v) {

@@ -36,6 +36,12 @@ struct LoopOptions {
 bool parse_loop_options(int argc, const char* const* argv, LoopOptions& out, std::vector<std::string>& rest,
                         std::string& error);
 
+// Strict numbers for command lines: the whole string must be the number (a
+// finite double / a base-10 integer); false otherwise, so a typo is an error,
+// never a silent 0 as with atof/atoi.
+bool parse_double(const std::string& s, double& v);
+bool parse_int(const std::string& s, long long& v);
+
 // Help text of the options above, one per line.
 const char* loop_options_help();
 
