@@ -4,6 +4,7 @@
 #                        C++17, no OS, no heap, no exceptions; host and Cortex-M4F
 #   fuelpump_hal         INTERFACE: CanFrame, Bus, the firmware/plant link headers,
 #                        plus fuelpump_protocol and fuelpump_core
+#   fuelpump_cli         host only: the command-line parser of every program (CLI11)
 #   fuelpump_hal_linux   host only: SocketCAN and UDP transports, make_bus, candump log
 #   fuelpump-candump     host only: candump -L for any make_bus() transport
 #   fuelpump_dbc         host only: DBC reader and README renderer (tests, generator)
@@ -31,6 +32,13 @@ target_link_libraries(fuelpump_hal INTERFACE fuelpump_protocol fuelpump_core fue
 if(CMAKE_CROSSCOMPILING)
   return()
 endif()
+
+# One argument parser for every host program (hal/cli/include/fuelpump/cli/cli.hpp):
+# CLI11 from Debian, typed options with ranges, exit 2 on a bad command line.
+find_package(CLI11 CONFIG REQUIRED)
+add_library(fuelpump_cli INTERFACE)
+target_include_directories(fuelpump_cli INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/cli/include)
+target_link_libraries(fuelpump_cli INTERFACE CLI11::CLI11)
 
 # Real-time execution and timing measurement on Linux (hal/rt/README.md).
 add_subdirectory(rt)
