@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <vector>
 
 #include "fcc_link.hpp"
@@ -193,4 +194,243 @@ TEST_F(App, OvercurrentStopsAndStaysLatchedUntilFaultReset) {
   app.on_frame(fuel(20.0), 310, out);
   EXPECT_TRUE(app.on_frame(sensor(3), 350, out));
   EXPECT_EQ(app.state(), pr::DriveState::kRunning);
+}
+
+// ---- the sensor gate: no sample that is not a number reaches the core ----------------
+
+namespace {
+
+bool any_enabled_pwm_not_finite(const std::vector<pr::PwmCommand>& pwm) {
+  for (const pr::PwmCommand& p : pwm) {
+    for (float d : p.duty) {
+      if (p.enable && !(d >= 0.0F && d <= 1.0F)) return true;
+    }
+  }
+  return false;
+}
+
+class Gate : public App {
+ protected:
+  // Running in real time, then one sample with `change` applied, then good samples.
+  void run_with_bad_sample(void (*change)(pr::SensorFrame&)) {
+    app.on_frame(control(true, false), 0, out);
+    app.on_frame(fuel(20.0), 0, out);
+    ASSERT_TRUE(app.on_frame(sensor(0), 50, out));
+    CanFrame f = sensor(1);
+    pr::SensorFrame s{};
+    pr::decode(f, s);
+    change(s);
+    pr::encode(s, f);
+    EXPECT_FALSE(app.on_frame(f, 100, out));
+    for (std::uint32_t k = 2; k < 40; ++k) {
+      app.on_frame(control(true, false), 100 + 50 * k, out);
+      app.on_frame(fuel(20.0), 100 + 50 * k, out);
+      app.on_frame(sensor(k), 100 + 50 * k, out);
+    }
+  }
+};
+
+}  // namespace
+
+TEST_F(Gate, NanPhaseCurrentIsASensorFaultWithPwmOff) {
+  run_with_bad_sample([](pr::SensorFrame& s) { s.i_phase_A[3] = std::numeric_limits<float>::quiet_NaN(); });
+  EXPECT_EQ(app.state(), pr::DriveState::kSafeStop);
+  EXPECT_NE(app.fault_flags() & pr::kFaultSensorInvalid, 0U);
+  EXPECT_FALSE(any_enabled_pwm_not_finite(out.pwm()));
+  EXPECT_FALSE(out.pwm().back().enable);  // latched: good samples do not restart it
+  EXPECT_EQ(app.counters().steps, 1U);
+}
+
+TEST_F(Gate, NanOrHugeAngleIsASensorFault) {
+  run_with_bad_sample([](pr::SensorFrame& s) { s.theta_m_rad = std::numeric_limits<float>::quiet_NaN(); });
+  EXPECT_NE(app.fault_flags() & pr::kFaultSensorInvalid, 0U);
+  EXPECT_FALSE(any_enabled_pwm_not_finite(out.pwm()));
+  EXPECT_FALSE(out.pwm().back().enable);
+}
+
+TEST_F(Gate, HugeAngleIsASensorFault) {
+  run_with_bad_sample([](pr::SensorFrame& s) { s.theta_m_rad = 1e12F; });
+  EXPECT_NE(app.fault_flags() & pr::kFaultSensorInvalid, 0U);
+  EXPECT_FALSE(out.pwm().back().enable);
+}
+
+TEST_F(Gate, NanFlowmeterIsASensorFault) {
+  run_with_bad_sample([](pr::SensorFrame& s) { s.flowmeter_m3_s = std::numeric_limits<float>::infinity(); });
+  EXPECT_NE(app.fault_flags() & pr::kFaultSensorInvalid, 0U);
+  EXPECT_FALSE(out.pwm().back().enable);
+}
+
+TEST_F(Gate, ZeroBusVoltageIsUndervoltageAndRecoversWhenTheBusReturns) {
+  run_with_bad_sample([](pr::SensorFrame& s) { s.vdc_V = 0.0F; });
+  EXPECT_FALSE(any_enabled_pwm_not_finite(out.pwm()));
+  EXPECT_EQ(app.counters().safe_stops, 1U);
+  EXPECT_EQ(app.counters().recoveries, 1U);  // not latched: the bus came back, commands kept coming
+  EXPECT_EQ(app.state(), pr::DriveState::kRunning);
+  EXPECT_TRUE(out.pwm().back().enable);
+}
+
+TEST_F(Gate, UndervoltageFlagIsRaisedInTelemetry) {
+  app.on_frame(control(true, false), 0, out);
+  app.on_frame(fuel(20.0), 0, out);
+  app.on_frame(sensor(0), 50, out);
+  CanFrame f = sensor(1);
+  pr::SensorFrame s{};
+  pr::decode(f, s);
+  s.vdc_V = 0.0F;
+  pr::encode(s, f);
+  app.on_frame(f, 100, out);
+  EXPECT_NE(app.fault_flags() & pr::kFaultDcBusUnderVoltage, 0U);
+  bool seen = false;
+  for (const CanFrame& t : out.frames) {
+    pr::TelemetryStatus st{};
+    if (t.id == pr::kIdTelemetryStatus && pr::decode(t, st) == pr::RxStatus::kOk) {
+      seen = seen || (st.fault_flags & pr::kFaultDcBusUnderVoltage) != 0U;
+    }
+  }
+  EXPECT_TRUE(seen);
+}
+
+TEST_F(Gate, OvervoltageIsASafeStop) {
+  run_with_bad_sample([](pr::SensorFrame& s) { s.vdc_V = 400.0F; });
+  EXPECT_EQ(app.counters().safe_stops, 1U);
+}
+
+TEST_F(Gate, CheckSensorNamesEachFault) {
+  fuelpump::core::SensorInputs<float> s{};
+  s.vdc_V = 270.0F;
+  s.theta_m_rad = 1.0F;
+  const fa::SensorLimits lim;
+  EXPECT_EQ(fa::check_sensor(s, lim), 0U);
+  s.i_phase_A[5] = -95.0F;
+  EXPECT_EQ(fa::check_sensor(s, lim), std::uint32_t{pr::kFaultOverCurrent});
+  s.i_phase_A[5] = -600.0F;
+  EXPECT_EQ(fa::check_sensor(s, lim), std::uint32_t{pr::kFaultSensorInvalid});
+  s.i_phase_A[5] = 0.0F;
+  s.vdc_V = 360.0F;
+  EXPECT_EQ(fa::check_sensor(s, lim), std::uint32_t{pr::kFaultDcBusOverVoltage});
+  s.vdc_V = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(fa::check_sensor(s, lim), std::uint32_t{pr::kFaultSensorInvalid});
+  s.vdc_V = 270.0F;
+  s.theta_m_rad = -0.1F;
+  EXPECT_EQ(fa::check_sensor(s, lim), std::uint32_t{pr::kFaultSensorInvalid});
+}
+
+TEST_F(Gate, DutiesOutsideZeroOneAreRefused) {
+  fuelpump::core::DriveOutput<float> o{};
+  for (float& d : o.duty) d = 0.5F;
+  EXPECT_TRUE(fa::duties_valid(o));
+  o.duty[2] = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_FALSE(fa::duties_valid(o));
+  o.duty[2] = 1.0001F;
+  EXPECT_FALSE(fa::duties_valid(o));
+}
+
+// ---- one time base for stamping and judging ------------------------------------------
+
+TEST_F(App, LockstepStartedFromTheWallClockStillTimesOut) {
+  // The DriveControl that starts lockstep arrives with the wall clock at the
+  // uptime (here 5000 s); then no command comes: the 50 ms E2E timeout must
+  // stop the drive within 50 ms of simulated time.
+  const std::uint64_t uptime_us = 5'000'000'000ULL;
+  app.on_frame(control(true, true), uptime_us, out);
+  app.on_frame(fuel(20.0), uptime_us + 10, out);
+  std::uint64_t wall = uptime_us + 20;
+  std::uint32_t k = 0;
+  for (; k < 2000 && app.state() != pr::DriveState::kSafeStop; ++k) {
+    if (!app.on_frame(sensor(k), wall, out)) {
+      wall += 300'000;  // held for its FuelCommand: beyond the lockstep grace
+      app.poll(wall, out);
+    }
+  }
+  ASSERT_EQ(app.state(), pr::DriveState::kSafeStop);
+  EXPECT_LE(k, 1001U + 10U);  // 50 ms of 50 us frames, plus the slow tick that waited
+  EXPECT_NE(app.fault_flags() & (pr::kFaultFuelCommandTimeout | pr::kFaultDriveControlTimeout), 0U);
+  EXPECT_EQ(app.fault_flags() & pr::kFaultSensorFrameLost, 0U);
+}
+
+TEST_F(App, RealTimeToLockstepSwitchKeepsTheTimeout) {
+  app.on_frame(control(true, false), 1'000'000, out);
+  app.on_frame(fuel(20.0), 1'000'010, out);
+  app.on_frame(sensor(0), 1'000'050, out);
+  app.on_frame(control(true, true), 1'000'100, out);  // now lockstep, stamped in the same time base
+  std::uint64_t wall = 1'000'200;
+  std::uint32_t k = 1;
+  for (; k < 3000 && app.state() != pr::DriveState::kSafeStop; ++k) {
+    if (!app.on_frame(sensor(k), wall, out)) {
+      wall += 300'000;
+      app.poll(wall, out);
+    }
+  }
+  EXPECT_EQ(app.state(), pr::DriveState::kSafeStop);
+  EXPECT_LE(k, 1001U + 10U);
+}
+
+TEST_F(App, StampFromTheFutureIsStale) {
+  pr::CommandReceiver rx;
+  rx.process(fuel(20.0), 1000);
+  EXPECT_FALSE(rx.fuel_stale(1000));
+  EXPECT_FALSE(rx.fuel_stale(1000 + 49'999));
+  EXPECT_TRUE(rx.fuel_stale(1000 + 50'000));
+  EXPECT_TRUE(rx.fuel_stale(999));  // before the stamp: two time bases were mixed
+}
+
+// ---- only valid frames keep the watchdogs alive ----------------------------------------
+
+TEST_F(App, MalformedSensorFramesDoNotFeedTheIoWatchdog) {
+  app.on_frame(control(true, false), 0, out);
+  app.on_frame(fuel(20.0), 0, out);
+  app.on_frame(sensor(0), 100, out);
+  CanFrame bad = sensor(1);
+  bad.len = 12;  // wrong length for a SensorFrame: rejected
+  for (std::uint64_t t = 1000; t < 30000; t += 1000) {
+    app.on_frame(bad, t, out);
+    app.on_frame(control(true, false), t, out);
+    app.on_frame(fuel(20.0), t, out);
+    app.poll(t, out);
+  }
+  EXPECT_GT(app.counters().sensor_rejected, 0U);
+  EXPECT_EQ(app.state(), pr::DriveState::kSafeStop);
+  EXPECT_NE(app.fault_flags() & pr::kFaultSensorFrameLost, 0U);
+}
+
+TEST_F(App, PollStopsOnStaleCommandsWithoutASensorFrame) {
+  app.on_frame(control(true, false), 0, out);
+  app.on_frame(fuel(20.0), 0, out);
+  app.on_frame(sensor(0), 45'000, out);
+  app.poll(49'000, out);
+  EXPECT_EQ(app.state(), pr::DriveState::kRunning);
+  app.poll(55'000, out);  // I/O fresh (10 ms), FuelCommand 55 ms old
+  EXPECT_EQ(app.state(), pr::DriveState::kSafeStop);
+  EXPECT_NE(app.fault_flags() & pr::kFaultFuelCommandTimeout, 0U);
+  EXPECT_FALSE(out.pwm().back().enable);  // the plant is told at once, not at its next frame
+}
+
+// ---- the engine controller gone in lockstep -------------------------------------------
+
+TEST_F(App, LockstepEngineControllerKilledIsACommandTimeoutIn50msOfSimulatedTime) {
+  app.on_frame(control(true, true), 0, out);
+  app.on_frame(fuel(20.0), 0, out);
+  std::uint64_t wall = 0;
+  std::uint32_t k = 0;
+  // 100 slow periods with their FuelCommands, then the engine controller dies
+  for (; k < 1000; ++k) {
+    if (!app.on_frame(sensor(k), wall, out)) ASSERT_TRUE(app.on_frame(fuel(20.0), wall, out)) << k;
+    if (k % 200 == 199) app.on_frame(control(true, true), wall, out);
+  }
+  const std::uint64_t last_command_sim_us = 999 * 50;
+  ASSERT_EQ(app.state(), pr::DriveState::kRunning);
+  std::uint64_t stop_sim_us = 0;
+  for (; k < 5000 && app.state() == pr::DriveState::kRunning; ++k) {
+    if (!app.on_frame(sensor(k), wall, out)) {
+      wall += 250'000;  // the frame is held: a quarter second of wall clock passes
+      app.poll(wall, out);
+    }
+    stop_sim_us = std::uint64_t{k} * 50U;
+  }
+  ASSERT_EQ(app.state(), pr::DriveState::kSafeStop);
+  EXPECT_LE(stop_sim_us - last_command_sim_us, 50'000U + 100U);
+  EXPECT_NE(app.fault_flags() & (pr::kFaultFuelCommandTimeout | pr::kFaultDriveControlTimeout), 0U);
+  EXPECT_EQ(app.fault_flags() & pr::kFaultSensorFrameLost, 0U);
+  EXPECT_EQ(app.counters().command_wait_abandoned, 1U);
+  EXPECT_FALSE(any_enabled_pwm_not_finite(out.pwm()));
 }

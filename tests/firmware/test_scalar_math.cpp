@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 namespace fc = fuelpump::core;
 
@@ -46,4 +48,20 @@ TEST(ScalarMath, LimitDqKeepsDaxisAndCutsQ) {
   EXPECT_FALSE(fc::limit_dq(a, b, 150.0f));
   EXPECT_EQ(a, 10.0f);
   EXPECT_EQ(b, 20.0f);
+}
+
+// A float-to-int conversion out of range is undefined behaviour (UBSan found it
+// reached from the observer and the drive with a 1e12 rad angle): saturate, and
+// NaN gives 0, so the wraps stay finite whatever comes in.
+TEST(ScalarMath, RoundToIntSaturatesAndMapsNanToZero) {
+  EXPECT_EQ(fc::round_to_int(1e12F), INT32_MAX);
+  EXPECT_EQ(fc::round_to_int(-1e12F), INT32_MIN);
+  EXPECT_EQ(fc::round_to_int(std::numeric_limits<float>::infinity()), INT32_MAX);
+  EXPECT_EQ(fc::round_to_int(std::numeric_limits<float>::quiet_NaN()), 0);
+  EXPECT_EQ(fc::round_to_int(2.5F), 3);
+  EXPECT_EQ(fc::round_to_int(-2.5F), -3);
+  EXPECT_EQ(fc::round_to_int(2147483520.0F), 2147483520);
+  EXPECT_EQ(fc::round_to_int(2147483646.6), INT32_MAX);
+  const float w = fc::wrap_two_pi(1e12F);
+  EXPECT_TRUE(w == w);
 }

@@ -162,7 +162,7 @@ struct ControllerInputs {
     const float ts = cfg.slow_period_s();
     const fc::FlowToSpeed<float> map(cfg.pump);
     ref.configure(cfg.preview.preview_steps, static_cast<std::size_t>(fc::round_to_int(cfg.reference_lead_s / ts)),
-                  fc::exp_of(-ts / cfg.shaping_time_constant_s), ts, map);
+                  fc::exp_of(-ts / cfg.shaping_time_constant_s), ts, map, cfg.preview.preview_steps);
     ref.reset(static_cast<float>(op.flow_m3_s));
     ref.window(window);
     const float we = m.pole_pairs * omega;

@@ -46,7 +46,8 @@ RxStatus E2eChannel::evaluate(const CanFrame& f, std::uint64_t now_us) {
 
 bool E2eChannel::stale(std::uint64_t now_us) const {
   if (!has_accepted_) return true;
-  if (now_us <= last_accept_us_) return false;
+  // A stamp from the future means two time bases were mixed: never fresh.
+  if (now_us < last_accept_us_) return true;
   return now_us - last_accept_us_ >= timeout_us();
 }
 

@@ -88,7 +88,7 @@ class Drive {
     const T shaping_pole = exp_of(-ts / c.shaping_time_constant_s);
     const std::size_t lead = static_cast<std::size_t>(round_to_int(c.reference_lead_s / ts));
     const std::size_t m = c.controller == ControllerKind::kPasmc ? c.preview.preview_steps : 0;
-    ref_.configure(m, lead, shaping_pole, ts, map_);
+    ref_.configure(m, lead, shaping_pole, ts, map_, c.preview.preview_steps);
     observer_.configure(exp_of(-Const<T>::two_pi * c.observer_bandwidth_hz * c.pwm_period_s), c.pwm_period_s);
     pasmc_.configure(c.motor, c.preview, c.pasmc, c.pwm_period_s, c.slow_divider);
     smc_.configure(c.motor, c.smc, c.pwm_period_s);

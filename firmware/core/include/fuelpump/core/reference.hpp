@@ -21,7 +21,7 @@ struct ReferenceWindow {
   std::size_t steps = 0;       // M: window holds k .. k+M
   T omega_rad_s[kWindow]{};    // speed reference (led), per slow sample
   T flow_m3_s[kWindow]{};      // shaped flow (led), per slow sample
-  T shaped_now_m3_s{};         // shaped command at time k, not led (what metrics compare to)
+  T shaped_now_m3_s{};         // shaped demand at time k, not led, for every controller (telemetry)
   T omega_dot_rad_s2{};        // d/dt of the led speed reference at k
   T omega_ddot_rad_s3{};       // d2/dt2 of the led speed reference at k
 };
@@ -30,9 +30,14 @@ template <typename T>
 class FlowReference {
  public:
   // filter_pole = exp(-Ts/T_shape) (the caller computes it: no exp in the core).
+  // horizon_steps: how far ahead, in slow steps, the pushed demand lies (the
+  // engine controller's l_y, for every controller); preview_steps: how much of
+  // it the controller previews (PASMC: all of it; PI and SMC: none, they are fed
+  // the demand as it arrives).
   void configure(std::size_t preview_steps, std::size_t lead_steps, T filter_pole, T slow_period_s,
-                 const FlowToSpeed<T>& map) {
+                 const FlowToSpeed<T>& map, std::size_t horizon_steps) {
     m_ = preview_steps < kMaxPreviewSteps ? preview_steps : kMaxPreviewSteps;
+    h_ = horizon_steps < kMaxPreviewSteps ? horizon_steps : kMaxPreviewSteps;
     lead_ = lead_steps < kMaxLeadSteps ? lead_steps : kMaxLeadSteps;
     a_ = filter_pole;
     ts_ = slow_period_s;
@@ -41,8 +46,8 @@ class FlowReference {
 
   // Steady state at a constant flow.
   void reset(T flow_m3_s) {
-    for (std::size_t j = 0; j < kWindow; ++j) raw_[j] = flow_m3_s;
-    shaped_ = flow_m3_s;
+    for (std::size_t j = 0; j < kWindow; ++j) raw_[j] = now_raw_[j] = flow_m3_s;
+    shaped_ = shaped_now_ = flow_m3_s;
   }
 
   // Once per slow step: the newest previewed raw demand, for time k + M.
@@ -52,12 +57,16 @@ class FlowReference {
     shaped_ = a_ * shaped_ + (T(1) - a_) * raw_[0];
     for (std::size_t j = 0; j < m_; ++j) raw_[j] = raw_[j + 1];
     raw_[m_] = raw_at_horizon_m3_s;
+    // the same filter on the demand for time k (the reference now, whatever the controller)
+    shaped_now_ = a_ * shaped_now_ + (T(1) - a_) * now_raw_[0];
+    for (std::size_t j = 0; j < h_; ++j) now_raw_[j] = now_raw_[j + 1];
+    now_raw_[h_] = raw_at_horizon_m3_s;
   }
 
   // The window of led, shaped references (plus two samples for derivatives).
   void window(ReferenceWindow<T>& w) const {
     w.steps = m_;
-    w.shaped_now_m3_s = shaped_;
+    w.shaped_now_m3_s = shaped_now_;
     T s = shaped_;
     T led[kWindow + kMaxLeadSteps + 2]{};
     const std::size_t n = m_ + lead_ + 2;
@@ -78,15 +87,18 @@ class FlowReference {
     w.omega_ddot_rad_s3 = (w2 - T(2) * w1 + w0) * inv_ts * inv_ts;
   }
 
-  T shaped_now_m3_s() const { return shaped_; }
+  T shaped_now_m3_s() const { return shaped_now_; }
   std::size_t preview_steps() const { return m_; }
 
  private:
   T raw_[kWindow]{};
+  T now_raw_[kWindow]{};  // raw demand for k .. k + h
   T shaped_{};
+  T shaped_now_{};
   T a_{};
   T ts_{};
   std::size_t m_ = 0;
+  std::size_t h_ = 0;
   std::size_t lead_ = 0;
   FlowToSpeed<T> map_{};
 };

@@ -43,9 +43,14 @@ constexpr T sat(T x) {
 inline float sqrt_of(float x) { return __builtin_sqrtf(x); }
 inline double sqrt_of(double x) { return __builtin_sqrt(x); }
 
-// Round half away from zero, without libm.
+// Round half away from zero, without libm. Saturates at the int32 range and
+// gives 0 for NaN: a float-to-int conversion out of range is undefined
+// behaviour, and no input may reach it.
 template <typename T>
 constexpr std::int32_t round_to_int(T x) {
+  if (!(x == x)) return 0;
+  if (x >= T(2147483647.0)) return INT32_MAX;
+  if (x <= T(-2147483648.0)) return INT32_MIN;
   return static_cast<std::int32_t>(x >= T(0) ? x + T(0.5) : x - T(0.5));
 }
 

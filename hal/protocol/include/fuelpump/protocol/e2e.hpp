@@ -31,8 +31,10 @@
 //   A frame that passes 1-4 and is not kRepeated always moves the reference (steps
 //   6-7 reject the content, not the sequence).
 // Timeout: stale(now) is true before the first accepted frame and once
-// now - (time of the last accepted frame) >= timeout (50 ms for both messages).
-// Times are microseconds of any monotonic clock (uint64, no wrap in practice).
+// now - (time of the last accepted frame) >= timeout (50 ms for both messages),
+// and whenever now is before that time (a stamp from the future: two time bases
+// were mixed, so the message is not known to be fresh).
+// Times are microseconds of one monotonic clock (uint64, no wrap in practice).
 #include <cstdint>
 
 #include "fuelpump/hal/can_frame.hpp"

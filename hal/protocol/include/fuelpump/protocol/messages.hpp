@@ -88,6 +88,13 @@ enum FaultFlag : std::uint8_t {
   kFaultLoopOverrun = 1U << 7U,
 };
 
+// Faults beyond the eight of TelemetryStatus.fault_flags (the application keeps
+// them in a 32-bit word; the low byte is TelemetryStatus.fault_flags).
+enum FaultFlagWide : std::uint32_t {
+  kFaultSensorInvalid = 1U << 8U,  // a sensor value not finite or outside its signal range
+  kFaultOutputInvalid = 1U << 9U,  // the core produced a duty that is not finite or not in [0, 1]
+};
+
 struct TelemetryFlow {
   float flowmeter_lpm = 0.0F;    // [-100, 200], 0.001 L/min
   float speed_rpm = 0.0F;        // mechanical, [-16000, 16000], 0.5 rpm

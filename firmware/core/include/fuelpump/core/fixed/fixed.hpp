@@ -1,0 +1,280 @@
+#pragma once
+// Signed fixed point Q(31-F).F: value = raw * 2^-F, raw an int32.
+//
+// Why int32 storage with int64 intermediates: int32 is the register width of
+// the Cortex-M3/M4 (one register per value, single-cycle ALU ops), and the
+// M3's SMULL gives the whole 32x32->64 product in one instruction, so a
+// product is exact before its one rounding and every operation below is
+// correctly rounded (an error of at most 1/2 LSB of the result, or exact).
+// int16 storage (ST MCSDK) would give 3e-5 relative resolution, too coarse for
+// integrators; int64 storage would double every load, store and add.
+//
+// F may be 0..62 (F > 31 is a pure fraction, |x| < 2^(31-F)), so each signal
+// can keep its SI unit with a format of its own (docs/fixed_point.md):
+// k_gam2 = 1e-9 in Q59 has 9.5 significant digits.
+//
+// Rules, every operation, every input (docs/fixed_point.md):
+// - rounding to nearest, ties away from zero (symmetric: f(-x) = -f(x), as
+//   core::round_to_int does);
+// - results outside the format saturate to its max / min and count one event
+//   in the caller's SatCounter; nothing wraps;
+// - x / 0 gives max / min by the sign of x (0 for 0 / 0) and counts div_by_zero;
+// - no undefined behaviour: shifts only on unsigned magnitudes and only by less
+//   than the width, no signed overflow, no INT_MIN / -1;
+// - no float, no libm: the integer ops build for a Cortex-M3 with soft-float
+//   without a single __aeabi_f* / __aeabi_d* call. 64-bit division
+//   (__aeabi_uldivmod) is used by div() only, and only when the shifted
+//   numerator or the denominator exceed 32 bits.
+#include <cstdint>
+
+#include "fuelpump/core/fixed/sat_counter.hpp"
+
+namespace fuelpump::core::fixed {
+
+template <int F>
+class Fixed {
+  static_assert(F >= 0 && F <= 62, "fractional bits F must be within 0..62");
+
+ public:
+  static constexpr int kFracBits = F;
+
+  constexpr Fixed() = default;
+  static constexpr Fixed from_raw(std::int32_t raw) {
+    Fixed x;
+    x.raw_ = raw;
+    return x;
+  }
+  constexpr std::int32_t raw() const { return raw_; }
+
+  static constexpr Fixed zero() { return from_raw(0); }
+  static constexpr Fixed lsb() { return from_raw(1); }
+  static constexpr Fixed max() { return from_raw(INT32_MAX); }
+  static constexpr Fixed min() { return from_raw(INT32_MIN); }
+
+  friend constexpr bool operator==(Fixed a, Fixed b) { return a.raw_ == b.raw_; }
+  friend constexpr bool operator!=(Fixed a, Fixed b) { return a.raw_ != b.raw_; }
+  friend constexpr bool operator<(Fixed a, Fixed b) { return a.raw_ < b.raw_; }
+  friend constexpr bool operator<=(Fixed a, Fixed b) { return a.raw_ <= b.raw_; }
+  friend constexpr bool operator>(Fixed a, Fixed b) { return a.raw_ > b.raw_; }
+  friend constexpr bool operator>=(Fixed a, Fixed b) { return a.raw_ >= b.raw_; }
+
+ private:
+  std::int32_t raw_ = 0;
+};
+
+namespace detail {
+
+inline constexpr std::uint64_t kTwo31 = std::uint64_t{1} << 31;
+
+// |x| without overflow, also for INT64_MIN.
+constexpr std::uint64_t magnitude(std::int64_t x) {
+  return x < 0 ? std::uint64_t{0} - static_cast<std::uint64_t>(x) : static_cast<std::uint64_t>(x);
+}
+
+// The int32 of sign and magnitude, saturated (and counted) when out of range.
+constexpr std::int32_t from_sign_magnitude(bool negative, std::uint64_t mag, SatCounter& c) {
+  if (negative) {
+    if (mag > kTwo31) {
+      bump(c.saturated);
+      return INT32_MIN;
+    }
+    return mag == kTwo31 ? INT32_MIN : -static_cast<std::int32_t>(mag);
+  }
+  if (mag > kTwo31 - 1U) {
+    bump(c.saturated);
+    return INT32_MAX;
+  }
+  return static_cast<std::int32_t>(mag);
+}
+
+constexpr std::int32_t saturate(std::int64_t x, SatCounter& c) { return from_sign_magnitude(x < 0, magnitude(x), c); }
+
+// round(mag * 2^-d) for d >= 1, ties away from zero; any uint64 mag.
+// floor + the first dropped bit: no "mag + half" that could overflow.
+constexpr std::uint64_t round_down_shift(std::uint64_t mag, int d) {
+  if (d < 64) return (mag >> d) + ((mag >> (d - 1)) & 1U);
+  if (d == 64) return mag >> 63;  // value < 1; exactly 1/2 (mag = 2^63) rounds away to 1
+  return 0;                       // value < 1/2
+}
+
+// x * 2^-d rounded to nearest (ties away), saturated to int32; any d, any x.
+constexpr std::int32_t round_shift(std::int64_t x, int d, SatCounter& c) {
+  const bool negative = x < 0;
+  std::uint64_t mag = magnitude(x);
+  if (d > 0) {
+    mag = round_down_shift(mag, d);
+  } else if (d < 0 && mag != 0U) {
+    const int e = -d;
+    // mag << e >= 2^32 saturates whatever the sign; otherwise the shift fits.
+    if (e >= 32 || (mag >> (32 - e)) != 0U) {
+      bump(c.saturated);
+      return negative ? INT32_MIN : INT32_MAX;
+    }
+    mag <<= e;
+  }
+  return from_sign_magnitude(negative, mag, c);
+}
+
+// The same rounding without saturation, for internal terms known to fit.
+constexpr std::int64_t round_shift_i64(std::int64_t x, int d) {
+  const std::uint64_t m = round_down_shift(magnitude(x), d);
+  return x < 0 ? -static_cast<std::int64_t>(m) : static_cast<std::int64_t>(m);
+}
+
+// round(n / d), ties away, d >= 1. The 32-bit case is one UDIV on the M3;
+// the general case is __aeabi_uldivmod.
+constexpr std::uint64_t udiv_round(std::uint64_t n, std::uint64_t d) {
+  std::uint64_t q = 0;
+  std::uint64_t r = 0;
+  if ((n >> 32) == 0U && (d >> 32) == 0U) {
+    const auto n32 = static_cast<std::uint32_t>(n);
+    const auto d32 = static_cast<std::uint32_t>(d);
+    q = n32 / d32;
+    r = n32 % d32;
+  } else {
+    q = n / d;
+    r = n % d;
+  }
+  return q + (r >= d - r ? 1U : 0U);  // 2 r >= d without overflow
+}
+
+// round(na * 2^s / nb) for 0 <= na <= 2^31, 1 <= nb <= 2^31 and any s; any
+// value above 2^31 stands for "saturates" (it is not the exact quotient).
+constexpr std::uint64_t div_round_magnitude(std::uint64_t na, std::uint64_t nb, int s) {
+  constexpr std::uint64_t kTooBig = std::uint64_t{1} << 32;
+  if (na == 0U) return 0;
+  if (s < -32) return 0;  // <= 2^31 / 2^33 = 1/4
+  if (s <= 32) {
+    std::uint64_t n = na;
+    std::uint64_t d = nb;
+    if (s >= 0) {
+      n <<= s;  // <= 2^63
+    } else {
+      d <<= -s;  // <= 2^63
+    }
+    return udiv_round(n, d);
+  }
+  if (s >= 63) return kTooBig;  // >= 2^(s-31) >= 2^32
+  // 32 < s < 63: na 2^s / nb = (q0 + r0 / nb) 2^t with q0, r0 of na 2^32 / nb.
+  const int t = s - 32;  // 1..30
+  const std::uint64_t n0 = na << 32;
+  const std::uint64_t q0 = n0 / nb;
+  const std::uint64_t r0 = n0 % nb;
+  if (q0 >= (kTooBig >> t)) return kTooBig;
+  return (q0 << t) + udiv_round(r0 << t, nb);  // r0 < 2^31: r0 << t < 2^61
+}
+
+}  // namespace detail
+
+// ---- add, sub, negation, abs, min, max (same format) ------------------------
+
+template <int F>
+constexpr Fixed<F> add(Fixed<F> a, Fixed<F> b, SatCounter& c) {
+  return Fixed<F>::from_raw(detail::saturate(std::int64_t{a.raw()} + b.raw(), c));
+}
+
+template <int F>
+constexpr Fixed<F> sub(Fixed<F> a, Fixed<F> b, SatCounter& c) {
+  return Fixed<F>::from_raw(detail::saturate(std::int64_t{a.raw()} - b.raw(), c));
+}
+
+// -min saturates to max (counted).
+template <int F>
+constexpr Fixed<F> neg(Fixed<F> a, SatCounter& c) {
+  return Fixed<F>::from_raw(detail::saturate(-std::int64_t{a.raw()}, c));
+}
+
+// |min| saturates to max (counted).
+template <int F>
+constexpr Fixed<F> abs(Fixed<F> a, SatCounter& c) {
+  return a.raw() < 0 ? neg(a, c) : a;
+}
+
+template <int F>
+constexpr Fixed<F> min(Fixed<F> a, Fixed<F> b) {
+  return b < a ? b : a;
+}
+
+template <int F>
+constexpr Fixed<F> max(Fixed<F> a, Fixed<F> b) {
+  return a < b ? b : a;
+}
+
+template <int F>
+constexpr Fixed<F> clamp(Fixed<F> x, Fixed<F> lo, Fixed<F> hi) {
+  return x < lo ? lo : (hi < x ? hi : x);
+}
+
+// ---- rescale between formats -------------------------------------------------
+
+// Fixed<Fs> -> Fixed<Fd>: to fewer fractional bits rounds (ties away), to more
+// is exact unless the value leaves the range (saturates, counted).
+template <int Fd, int Fs>
+constexpr Fixed<Fd> rescale(Fixed<Fs> x, SatCounter& c) {
+  return Fixed<Fd>::from_raw(detail::round_shift(x.raw(), Fs - Fd, c));
+}
+
+// ---- multiplication -------------------------------------------------------------
+
+// Fixed<Fa> * Fixed<Fb> -> Fixed<Fr>: the exact 64-bit product (SMULL),
+// rounded once. Error <= 1/2 LSB of Fr unless saturated.
+template <int Fr, int Fa, int Fb>
+constexpr Fixed<Fr> mul(Fixed<Fa> a, Fixed<Fb> b, SatCounter& c) {
+  const std::int64_t p = std::int64_t{a.raw()} * b.raw();  // |p| <= 2^62: exact
+  return Fixed<Fr>::from_raw(detail::round_shift(p, Fa + Fb - Fr, c));
+}
+
+template <int F>
+constexpr Fixed<F> mul(Fixed<F> a, Fixed<F> b, SatCounter& c) {
+  return mul<F, F, F>(a, b, c);
+}
+
+// Sum of products with one rounding at the end (dot products, the preview
+// servo's sums): products are kept exact in Q(Fa+Fb) on 64 bits. A partial
+// sum beyond +-(2^63 - 1) is held there; each add that overflows is counted.
+template <int Fa, int Fb>
+class MulAcc {
+ public:
+  constexpr void add(Fixed<Fa> a, Fixed<Fb> b, SatCounter& c) {
+    const std::int64_t p = std::int64_t{a.raw()} * b.raw();
+    if (p > 0 && acc_ > INT64_MAX - p) {
+      detail::bump(c.saturated);
+      acc_ = INT64_MAX;
+    } else if (p < 0 && acc_ < INT64_MIN + 1 - p) {  // keeps the sum >= -(2^63 - 1)
+      detail::bump(c.saturated);
+      acc_ = INT64_MIN + 1;
+    } else {
+      acc_ += p;
+    }
+  }
+  template <int Fr>
+  constexpr Fixed<Fr> result(SatCounter& c) const {
+    return Fixed<Fr>::from_raw(detail::round_shift(acc_, Fa + Fb - Fr, c));
+  }
+  constexpr std::int64_t raw() const { return acc_; }
+
+ private:
+  std::int64_t acc_ = 0;
+};
+
+// ---- division ---------------------------------------------------------------------
+
+// Fixed<Fa> / Fixed<Fb> -> Fixed<Fr>, correctly rounded (ties away), error
+// <= 1/2 LSB unless saturated; never INT_MIN / -1 (magnitudes are divided).
+template <int Fr, int Fa, int Fb>
+constexpr Fixed<Fr> div(Fixed<Fa> a, Fixed<Fb> b, SatCounter& c) {
+  if (b.raw() == 0) {
+    detail::bump(c.div_by_zero);
+    return a.raw() > 0 ? Fixed<Fr>::max() : (a.raw() < 0 ? Fixed<Fr>::min() : Fixed<Fr>::zero());
+  }
+  const bool negative = (a.raw() < 0) != (b.raw() < 0);
+  const std::uint64_t q = detail::div_round_magnitude(detail::magnitude(a.raw()), detail::magnitude(b.raw()), Fr - Fa + Fb);
+  return Fixed<Fr>::from_raw(detail::from_sign_magnitude(negative, q, c));
+}
+
+template <int F>
+constexpr Fixed<F> div(Fixed<F> a, Fixed<F> b, SatCounter& c) {
+  return div<F, F, F>(a, b, c);
+}
+
+}  // namespace fuelpump::core::fixed

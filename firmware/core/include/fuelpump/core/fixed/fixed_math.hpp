@@ -1,0 +1,202 @@
+#pragma once
+// sqrt, the binary angle and sin/cos on the fixed-point type: integer only,
+// fixed work per call (no data-dependent loop counts), no libm.
+//
+//   sqrt_of   correctly rounded (ties cannot occur): error <= 1/2 LSB
+//   sin_cos   Q30 result, error <= 2 LSB of Q30 (1.9e-9) at every one of the
+//             2^32 angles (analysis in docs/fixed_point.md, test in
+//             tests/firmware/test_fixed_trig.cpp)
+#include <cstdint>
+
+#include "fuelpump/core/fixed/fixed.hpp"
+
+namespace fuelpump::core::fixed {
+
+namespace detail {
+
+// floor(sqrt(n)) and n - floor^2, digit by digit: always 32 iterations.
+struct IsqrtResult {
+  std::uint64_t root;
+  std::uint64_t rem;
+};
+constexpr IsqrtResult isqrt_floor(std::uint64_t n) {
+  std::uint64_t root = 0;
+  std::uint64_t bit = std::uint64_t{1} << 62;
+  for (int i = 0; i < 32; ++i) {
+    const std::uint64_t trial = root + bit;
+    if (n >= trial) {
+      n -= trial;
+      root = (root >> 1) + bit;
+    } else {
+      root >>= 1;
+    }
+    bit >>= 2;
+  }
+  return {root, n};
+}
+
+}  // namespace detail
+
+// sqrt of Fixed<Fx> as Fixed<Fr>: round(sqrt(raw 2^(2 Fr - Fx))). Rounds to
+// nearest with no tie possible ((r + 1/2)^2 is not an integer). A negative
+// input gives 0 and counts a domain event. sqrt_of(x) keeps x's format,
+// sqrt_of<Fr>(x) gives Fixed<Fr>.
+inline constexpr int kSameFormat = -1;
+template <int FrOpt = kSameFormat, int Fx, int Fr = (FrOpt == kSameFormat ? Fx : FrOpt)>
+constexpr Fixed<Fr> sqrt_of(Fixed<Fx> x, SatCounter& c) {
+  static_assert(2 * Fr >= Fx, "sqrt_of: the result format needs 2 Fr >= Fx (an integer radicand)");
+  if (x.raw() <= 0) {
+    if (x.raw() < 0) detail::bump(c.domain);
+    return Fixed<Fr>::zero();
+  }
+  constexpr int e = 2 * Fr - Fx;
+  const auto raw = static_cast<std::uint64_t>(x.raw());
+  // Up to e = 33 the radicand raw 2^e fits 64 bits. Beyond, raw 2^e >= 2^62
+  // saturates (sqrt >= 2^31) and anything smaller still fits.
+  if constexpr (e >= 62) {
+    detail::bump(c.saturated);
+    return Fixed<Fr>::max();
+  } else {
+    if constexpr (e > 33) {
+      if ((raw >> (62 - e)) != 0U) {
+        detail::bump(c.saturated);
+        return Fixed<Fr>::max();
+      }
+    }
+    const std::uint64_t n = raw << e;
+    const detail::IsqrtResult r = detail::isqrt_floor(n);
+    const std::uint64_t rounded = r.root + (r.rem > r.root ? 1U : 0U);  // n - r^2 > r  <=>  sqrt(n) > r + 1/2
+    return Fixed<Fr>::from_raw(detail::from_sign_magnitude(false, rounded, c));
+  }
+}
+
+// ---- angle ----------------------------------------------------------------------
+
+// A binary angle: 2^32 per turn. Unsigned arithmetic wraps modulo 2^32, which
+// is the angle's own wrap: theta + omega Ts needs no wrap_two_pi.
+struct Angle {
+  std::uint32_t turns_u32 = 0;
+  friend constexpr bool operator==(Angle a, Angle b) { return a.turns_u32 == b.turns_u32; }
+  friend constexpr bool operator!=(Angle a, Angle b) { return a.turns_u32 != b.turns_u32; }
+};
+
+constexpr Angle angle_add(Angle a, Angle b) { return {a.turns_u32 + b.turns_u32}; }
+constexpr Angle angle_sub(Angle a, Angle b) { return {a.turns_u32 - b.turns_u32}; }
+
+// The angle as signed turns in [-1/2, 1/2) (Q32, exact): the wrap_pi of the core.
+constexpr Fixed<32> signed_turns(Angle a) {
+  const std::uint32_t u = a.turns_u32;
+  if (u < 0x80000000U) return Fixed<32>::from_raw(static_cast<std::int32_t>(u));
+  if (u == 0x80000000U) return Fixed<32>::min();
+  return Fixed<32>::from_raw(-static_cast<std::int32_t>(0U - u));
+}
+
+// Signed turns (any Q32 value) back to the angle: exact, modulo one turn.
+constexpr Angle angle_from_turns(Fixed<32> t) { return {static_cast<std::uint32_t>(t.raw())}; }
+
+namespace detail {
+inline constexpr std::int64_t kPiQ29 = 1686629713;      // round(pi 2^29)
+inline constexpr std::int64_t kInvTwoPiQ33 = 1367130551;  // round(2^33 / (2 pi))
+}  // namespace detail
+
+// Radians (Fixed<F>, any value) to the angle modulo one turn, rounded to the
+// nearest 2^-32 turn. The constant 1/(2 pi) carries a relative error of 3.7e-10:
+// within +-4 pi the result is within 4 angle LSB (2^-32 turn) of exact.
+template <int F>
+constexpr Angle angle_from_radians(Fixed<F> rad) {
+  const std::int64_t p = std::int64_t{rad.raw()} * detail::kInvTwoPiQ33;  // turns * 2^(33+F)
+  // 2^32 turns = p 2^-(F+1); only the low 32 bits (mod 2^32) matter
+  const std::int64_t t = detail::round_shift_i64(p, F + 1);  // F + 1 <= 63
+  return {static_cast<std::uint32_t>(static_cast<std::uint64_t>(t))};
+}
+
+// The angle as radians in [0, 2 pi]: Fixed<28> (2 pi needs 3 integer bits),
+// error <= 1 LSB of Q28 (pi_Q29's own rounding plus the final one).
+constexpr Fixed<28> radians_q28(Angle a) {
+  const std::uint64_t p = std::uint64_t{a.turns_u32} * static_cast<std::uint64_t>(detail::kPiQ29);  // < 2^63
+  return Fixed<28>::from_raw(static_cast<std::int32_t>(detail::round_down_shift(p, 32)));  // <= 2 pi 2^28 < 2^31
+}
+
+// ---- sin / cos --------------------------------------------------------------------
+
+struct SinCosQ30 {
+  Fixed<30> s;
+  Fixed<30> c;
+};
+
+namespace detail {
+
+inline constexpr int kSinCells = 256;  // per quarter turn
+
+struct QuarterSineTable {
+  std::int32_t v[kSinCells + 1];
+};
+
+// round(sin(k pi / 512) 2^30) for k = 0..256, evaluated by the compiler
+// (constant initialisation: no double arithmetic at run time). Taylor series to
+// x^27 on [0, pi/2]: truncation < 1e-19, double rounding ~1e-16, far below the
+// half LSB of Q30 (4.7e-10).
+constexpr QuarterSineTable make_quarter_sine_table() {
+  QuarterSineTable t{};
+  constexpr double kPi = 3.14159265358979323846;
+  for (int k = 0; k <= kSinCells; ++k) {
+    const double x = kPi * static_cast<double>(k) / (2.0 * kSinCells);
+    double term = x;
+    double sum = x;
+    for (int n = 1; n <= 13; ++n) {
+      term *= -x * x / static_cast<double>((2 * n) * (2 * n + 1));
+      sum += term;
+    }
+    const double scaled = sum * 1073741824.0;  // 2^30
+    t.v[k] = static_cast<std::int32_t>(scaled + 0.5);  // scaled >= 0
+  }
+  return t;
+}
+
+inline constexpr QuarterSineTable kQuarterSine = make_quarter_sine_table();
+
+constexpr std::int64_t clamp_unit_q30(std::int64_t x) {
+  constexpr std::int64_t kOne = std::int64_t{1} << 30;
+  return x > kOne ? kOne : (x < -kOne ? -kOne : x);
+}
+
+}  // namespace detail
+
+// sin and cos of the angle, Q30. Table of sin at 256 cells per quadrant, then
+// the angle-addition formula with the cell offset delta < pi/512:
+//   sin(a + d) = sin a + cos a sin d - sin a (1 - cos d)
+//   cos(a + d) = cos a - sin a sin d - cos a (1 - cos d)
+// sin d = d - d^3/6, 1 - cos d = d^2/2 (dropped terms < 6e-11), all in Q31,
+// both sums rounded once. Results are clamped to [-1, 1] (never beyond the
+// true value). Error <= 2 LSB of Q30 everywhere; 0 at the quadrant points.
+constexpr SinCosQ30 sin_cos(Angle a) {
+  const std::uint32_t th = a.turns_u32;
+  const std::uint32_t quadrant = th >> 30;
+  const std::uint32_t phi = th & 0x3FFFFFFFU;
+  const std::uint32_t k = phi >> 22;        // cell, 0..255
+  const std::uint32_t f = phi & 0x3FFFFFU;  // offset in the cell, 2^-32 turn
+  // delta = f 2 pi 2^-32 rad, in Q31: f pi (f pi_Q29 < 2^53)
+  const std::uint64_t d = detail::round_down_shift(std::uint64_t{f} * static_cast<std::uint64_t>(detail::kPiQ29), 29);
+  const std::uint64_t d2 = detail::round_down_shift(d * d, 31);  // delta^2, Q31, < 2^17
+  constexpr std::uint64_t kSixthQ31 = 357913941;                // round(2^31 / 6)
+  const std::uint64_t d3_6 = detail::round_down_shift(detail::round_down_shift(d2 * kSixthQ31, 31) * d, 31);
+  const auto sin_d = static_cast<std::int64_t>(d - d3_6);
+  const auto one_m_cos_d = static_cast<std::int64_t>(detail::round_down_shift(d2, 1));
+  const std::int64_t sa = detail::kQuarterSine.v[k];
+  const std::int64_t ca = detail::kQuarterSine.v[detail::kSinCells - static_cast<int>(k)];
+  // products: < 2^30 * 2^24: the sums fit int64 with room
+  const std::int64_t s =
+      detail::clamp_unit_q30(sa + detail::round_shift_i64(ca * sin_d - sa * one_m_cos_d, 31));
+  const std::int64_t co =
+      detail::clamp_unit_q30(ca - detail::round_shift_i64(sa * sin_d + ca * one_m_cos_d, 31));
+  const auto s32 = static_cast<std::int32_t>(s);
+  const auto c32 = static_cast<std::int32_t>(co);
+  switch (quadrant) {
+    case 0U: return {Fixed<30>::from_raw(s32), Fixed<30>::from_raw(c32)};
+    case 1U: return {Fixed<30>::from_raw(c32), Fixed<30>::from_raw(-s32)};
+    case 2U: return {Fixed<30>::from_raw(-s32), Fixed<30>::from_raw(-c32)};
+    default: return {Fixed<30>::from_raw(-c32), Fixed<30>::from_raw(s32)};
+  }
+}
+
+}  // namespace fuelpump::core::fixed
