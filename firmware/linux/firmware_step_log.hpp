@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "fuelpump/app/firmware_app.hpp"
+#include "fuelpump/app/hil_io_link.hpp"
 
 namespace fuelpump::fw {
 
@@ -24,11 +24,12 @@ inline constexpr const char* kStepLogHeader =
     "sensor_counter,omega_est_rad_s,omega_ref_rad_s,id_ref_A,ud_V,uq_V,u_demand_V,u_limit_V,voltage_limited,"
     "ym_omega_rad_s,s2,eps2,gam2,d_a1,d_b1,d_c1,d_a2,d_b2,d_c2";
 
-inline StepRecord step_record(const app::FirmwareApp& a) {
+inline StepRecord step_record(const app::HilIoLink& link) {
+  const app::FirmwareApp& a = link.app();
   const core::Drive<float>& d = a.drive();
   const core::DriveTelemetry<float>& t = d.telemetry();
   StepRecord r{};
-  r.sensor_counter = a.last_sensor_counter();
+  r.sensor_counter = link.last_sensor_counter();
   r.omega_est_rad_s = t.omega_rad_s;
   r.omega_ref_rad_s = t.omega_ref_rad_s;
   r.id_ref_A = t.id_ref_A;

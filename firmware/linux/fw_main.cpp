@@ -2,7 +2,7 @@
 // SensorFrame runs one current-loop step (the slow loop every 10th) and is
 // answered by a PwmCommand; FuelCommand/DriveControl come from the engine
 // controller; telemetry goes back every 10 ms. Lockstep or real time is the
-// engine controller's choice (DriveControl.lockstep); see firmware_app.hpp.
+// engine controller's choice (DriveControl.lockstep); see hil_io_link.hpp.
 //
 //   fuelpump-fw --bus BUS [--bus-log FILE] [--step-log FILE] [--max-steps N] [--quiet]
 //
@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "fuelpump/app/firmware_app.hpp"
+#include "fuelpump/app/hil_io_link.hpp"
 #include "fuelpump/hal/bus_factory.hpp"
 #include "fuelpump/hal/candump_log.hpp"
 #include "fuelpump/rt/clock.hpp"
@@ -163,7 +163,7 @@ int main(int argc, char** argv) {
 
   fa::AppConfig cfg;
   cfg.drive.preview = fuelpump::core::generated::kPreviewGainsDefault;
-  fa::FirmwareApp app;
+  fa::HilIoLink app;  // the one application, behind this board's HIL I/O link
   app.configure(cfg);
   BusOutbox outbox(*bus);
   std::vector<fuelpump::fw::StepRecord> steps;
@@ -174,6 +174,13 @@ int main(int argc, char** argv) {
   if (cpu >= 0 || priority > 0) fuelpump::rt::setup_process_thread("fuelpump-fw", cpu, priority);
   if (!quiet) std::fprintf(stderr, "fuelpump-fw: on %s, waiting for the engine controller\n", bus->name());
 
+  auto log_step = [&]() {
+    if (steps.size() < max_steps) {
+      steps.push_back(fuelpump::fw::step_record(app));
+    } else {
+      ++steps_not_logged;
+    }
+  };
   fh::CanFrame frames[32];
   while (g_stop == 0) {
     const int n = bus->receive(frames, 32, 1000);
@@ -182,22 +189,17 @@ int main(int argc, char** argv) {
       return 1;
     }
     for (int i = 0; i < n; ++i) {
-      if (app.on_frame(frames[i], monotonic_us(), outbox)) {
-        if (steps.size() < max_steps) {
-          steps.push_back(fuelpump::fw::step_record(app));
-        } else {
-          ++steps_not_logged;
-        }
-      }
+      if (app.on_frame(frames[i], monotonic_us(), outbox)) log_step();
     }
-    app.poll(monotonic_us(), outbox);
+    if (app.poll(monotonic_us(), outbox)) log_step();  // a held lockstep frame released (engine controller silent)
   }
 
-  const fa::AppCounters& c = app.counters();
+  const fa::AppCounters& c = app.app().counters();
+  const fa::HilLinkCounters& io = app.counters();
   if (!quiet) {
-    const fuelpump::protocol::RejectCounters rej = app.commands().rejects();
+    const fuelpump::protocol::RejectCounters rej = app.app().commands().rejects();
     std::fprintf(stderr, "fuelpump-fw: commands accepted: fuel %u, control %u; rejected %u:",
-                 app.commands().fuel().channel().accepted(), app.commands().control().channel().accepted(),
+                 app.app().commands().fuel().channel().accepted(), app.app().commands().control().channel().accepted(),
                  rej.total());
     for (unsigned r = 0; r < fuelpump::protocol::kRejectReasonCount; ++r) {
       const auto why = static_cast<fuelpump::protocol::RxStatus>(r + 1U);
@@ -207,10 +209,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "fuelpump-fw: %llu steps, %llu sensor frames (%llu lost, %llu repeated, %llu bad), %llu safe stops, "
                  "%llu recoveries, %u command frames rejected, %llu send failures\n",
-                 static_cast<unsigned long long>(c.steps), static_cast<unsigned long long>(c.sensor_frames),
-                 static_cast<unsigned long long>(c.sensor_lost), static_cast<unsigned long long>(c.sensor_repeated),
-                 static_cast<unsigned long long>(c.sensor_rejected), static_cast<unsigned long long>(c.safe_stops),
-                 static_cast<unsigned long long>(c.recoveries), app.commands().rejects().total(),
+                 static_cast<unsigned long long>(c.steps), static_cast<unsigned long long>(io.sensor_frames),
+                 static_cast<unsigned long long>(io.sensor_lost), static_cast<unsigned long long>(io.sensor_repeated),
+                 static_cast<unsigned long long>(io.sensor_rejected), static_cast<unsigned long long>(c.safe_stops),
+                 static_cast<unsigned long long>(c.recoveries), app.app().commands().rejects().total(),
                  static_cast<unsigned long long>(outbox.failed));
   }
   if (steps_not_logged != 0U) {

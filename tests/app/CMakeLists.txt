@@ -1,7 +1,7 @@
 # The firmware's application loop (firmware/app): states, lockstep, safe stop and
 # recovery, rejected frames; and the HIL rig on the user-space UDP transport
 # (label hil).
-add_executable(fuelpump_app_tests test_firmware_app.cpp)
+add_executable(fuelpump_app_tests test_firmware_app.cpp test_app_fake_board.cpp)
 target_link_libraries(fuelpump_app_tests PRIVATE fuelpump_app fuelpump_warnings GTest::gtest_main)
 target_include_directories(fuelpump_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/hil_rig)
 gtest_discover_tests(fuelpump_app_tests PROPERTIES LABELS hil)

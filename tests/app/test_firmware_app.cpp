@@ -1,4 +1,4 @@
-#include "fuelpump/app/firmware_app.hpp"
+#include "fuelpump/app/hil_io_link.hpp"
 
 #include <gtest/gtest.h>
 
@@ -72,7 +72,7 @@ class App : public ::testing::Test {
     control_counter = pr::next_alive_counter(control_counter);
     return f;
   }
-  fa::FirmwareApp app;
+  fa::HilIoLink app;  // the application behind the HIL I/O link of the Linux and QEMU boards
   Capture out;
   std::uint8_t fuel_counter = 0;
   std::uint8_t control_counter = 0;
@@ -82,7 +82,7 @@ class App : public ::testing::Test {
 
 TEST_F(App, StandbyHoldsSensorFramesUntilEnabled) {
   EXPECT_FALSE(app.on_frame(sensor(0), 0, out));
-  EXPECT_EQ(app.state(), pr::DriveState::kStandby);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kStandby);
   EXPECT_TRUE(out.pwm().empty());  // no answer: a lockstep plant waits
 }
 
@@ -90,7 +90,7 @@ TEST_F(App, RealTimeStartsOnTheNextSensorFrame) {
   app.on_frame(control(true, false), 0, out);
   app.on_frame(fuel(20.0), 10, out);
   EXPECT_TRUE(app.on_frame(sensor(0), 50, out));
-  EXPECT_EQ(app.state(), pr::DriveState::kRunning);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kRunning);
   ASSERT_EQ(out.pwm().size(), 1U);
   EXPECT_TRUE(out.pwm()[0].enable);
   EXPECT_EQ(out.pwm()[0].sensor_counter, 0U);
@@ -121,19 +121,19 @@ TEST_F(App, FuelCommandTimeoutIsASafeStopThenRecovery) {
   app.on_frame(control(true, false), 0, out);
   app.on_frame(fuel(20.0), 0, out);
   app.on_frame(sensor(0), 100, out);
-  ASSERT_EQ(app.state(), pr::DriveState::kRunning);
+  ASSERT_EQ(app.app().state(), pr::DriveState::kRunning);
   // DriveControl keeps coming, FuelCommand stops: 50 ms later the drive stops
   app.on_frame(control(true, false), 40000, out);
   app.on_frame(sensor(1), 60000, out);
-  EXPECT_EQ(app.state(), pr::DriveState::kSafeStop);
-  EXPECT_NE(app.fault_flags() & pr::kFaultFuelCommandTimeout, 0U);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kSafeStop);
+  EXPECT_NE(app.app().fault_flags() & pr::kFaultFuelCommandTimeout, 0U);
   EXPECT_FALSE(out.pwm().back().enable);  // PWM disabled at once
   // fresh commands: the drive restarts on the next frame
   app.on_frame(control(true, false), 70000, out);
   app.on_frame(fuel(20.0), 70010, out);
   EXPECT_TRUE(app.on_frame(sensor(2), 70050, out));
-  EXPECT_EQ(app.state(), pr::DriveState::kRunning);
-  EXPECT_EQ(app.counters().recoveries, 1U);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kRunning);
+  EXPECT_EQ(app.app().counters().recoveries, 1U);
   EXPECT_TRUE(out.pwm().back().enable);
 }
 
@@ -142,10 +142,10 @@ TEST_F(App, SilentIoLinkIsASafeStop) {
   app.on_frame(fuel(20.0), 0, out);
   app.on_frame(sensor(0), 100, out);
   app.poll(100 + 19000, out);
-  EXPECT_EQ(app.state(), pr::DriveState::kRunning);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kRunning);
   app.poll(100 + 21000, out);
-  EXPECT_EQ(app.state(), pr::DriveState::kSafeStop);
-  EXPECT_NE(app.fault_flags() & pr::kFaultSensorFrameLost, 0U);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kSafeStop);
+  EXPECT_NE(app.app().fault_flags() & pr::kFaultSensorFrameLost, 0U);
 }
 
 TEST_F(App, CorruptedCommandIsRejectedNotApplied) {
@@ -153,9 +153,9 @@ TEST_F(App, CorruptedCommandIsRejectedNotApplied) {
   CanFrame bad = fuel(50.0);
   bad.data[3] ^= 0x10U;  // a flipped bit in the flow: the CRC no longer matches
   app.on_frame(bad, 10, out);
-  EXPECT_EQ(app.commands().rejects().of(pr::RxStatus::kBadCrc), 1U);
+  EXPECT_EQ(app.app().commands().rejects().of(pr::RxStatus::kBadCrc), 1U);
   EXPECT_FALSE(app.on_frame(sensor(0), 50, out));  // no valid FuelCommand: still standby
-  EXPECT_EQ(app.state(), pr::DriveState::kStandby);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kStandby);
 }
 
 TEST_F(App, RepeatedSensorFrameIsNeverAnsweredTwice) {
@@ -174,14 +174,14 @@ TEST_F(App, OvercurrentStopsAndStaysLatchedUntilFaultReset) {
   app.on_frame(fuel(20.0), 0, out);
   app.on_frame(sensor(0), 50, out);
   EXPECT_FALSE(app.on_frame(sensor_with_current(1, 95.0F), 100, out));
-  EXPECT_EQ(app.state(), pr::DriveState::kSafeStop);
-  EXPECT_NE(app.fault_flags() & pr::kFaultOverCurrent, 0U);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kSafeStop);
+  EXPECT_NE(app.app().fault_flags() & pr::kFaultOverCurrent, 0U);
   EXPECT_FALSE(out.pwm().back().enable);
   // valid commands again, but the trip is latched
   app.on_frame(control(true, false), 200, out);
   app.on_frame(fuel(20.0), 210, out);
   EXPECT_FALSE(app.on_frame(sensor(2), 250, out));
-  EXPECT_NE(app.state(), pr::DriveState::kRunning);
+  EXPECT_NE(app.app().state(), pr::DriveState::kRunning);
   // fault reset
   pr::DriveControl d{};
   d.enable = true;
@@ -193,7 +193,7 @@ TEST_F(App, OvercurrentStopsAndStaysLatchedUntilFaultReset) {
   app.on_frame(f, 300, out);
   app.on_frame(fuel(20.0), 310, out);
   EXPECT_TRUE(app.on_frame(sensor(3), 350, out));
-  EXPECT_EQ(app.state(), pr::DriveState::kRunning);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kRunning);
 }
 
 // ---- the sensor gate: no sample that is not a number reaches the core ----------------
@@ -234,38 +234,38 @@ class Gate : public App {
 
 TEST_F(Gate, NanPhaseCurrentIsASensorFaultWithPwmOff) {
   run_with_bad_sample([](pr::SensorFrame& s) { s.i_phase_A[3] = std::numeric_limits<float>::quiet_NaN(); });
-  EXPECT_EQ(app.state(), pr::DriveState::kSafeStop);
-  EXPECT_NE(app.fault_flags() & pr::kFaultSensorInvalid, 0U);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kSafeStop);
+  EXPECT_NE(app.app().fault_flags() & pr::kFaultSensorInvalid, 0U);
   EXPECT_FALSE(any_enabled_pwm_not_finite(out.pwm()));
   EXPECT_FALSE(out.pwm().back().enable);  // latched: good samples do not restart it
-  EXPECT_EQ(app.counters().steps, 1U);
+  EXPECT_EQ(app.app().counters().steps, 1U);
 }
 
 TEST_F(Gate, NanOrHugeAngleIsASensorFault) {
   run_with_bad_sample([](pr::SensorFrame& s) { s.theta_m_rad = std::numeric_limits<float>::quiet_NaN(); });
-  EXPECT_NE(app.fault_flags() & pr::kFaultSensorInvalid, 0U);
+  EXPECT_NE(app.app().fault_flags() & pr::kFaultSensorInvalid, 0U);
   EXPECT_FALSE(any_enabled_pwm_not_finite(out.pwm()));
   EXPECT_FALSE(out.pwm().back().enable);
 }
 
 TEST_F(Gate, HugeAngleIsASensorFault) {
   run_with_bad_sample([](pr::SensorFrame& s) { s.theta_m_rad = 1e12F; });
-  EXPECT_NE(app.fault_flags() & pr::kFaultSensorInvalid, 0U);
+  EXPECT_NE(app.app().fault_flags() & pr::kFaultSensorInvalid, 0U);
   EXPECT_FALSE(out.pwm().back().enable);
 }
 
 TEST_F(Gate, NanFlowmeterIsASensorFault) {
   run_with_bad_sample([](pr::SensorFrame& s) { s.flowmeter_m3_s = std::numeric_limits<float>::infinity(); });
-  EXPECT_NE(app.fault_flags() & pr::kFaultSensorInvalid, 0U);
+  EXPECT_NE(app.app().fault_flags() & pr::kFaultSensorInvalid, 0U);
   EXPECT_FALSE(out.pwm().back().enable);
 }
 
 TEST_F(Gate, ZeroBusVoltageIsUndervoltageAndRecoversWhenTheBusReturns) {
   run_with_bad_sample([](pr::SensorFrame& s) { s.vdc_V = 0.0F; });
   EXPECT_FALSE(any_enabled_pwm_not_finite(out.pwm()));
-  EXPECT_EQ(app.counters().safe_stops, 1U);
-  EXPECT_EQ(app.counters().recoveries, 1U);  // not latched: the bus came back, commands kept coming
-  EXPECT_EQ(app.state(), pr::DriveState::kRunning);
+  EXPECT_EQ(app.app().counters().safe_stops, 1U);
+  EXPECT_EQ(app.app().counters().recoveries, 1U);  // not latched: the bus came back, commands kept coming
+  EXPECT_EQ(app.app().state(), pr::DriveState::kRunning);
   EXPECT_TRUE(out.pwm().back().enable);
 }
 
@@ -279,7 +279,7 @@ TEST_F(Gate, UndervoltageFlagIsRaisedInTelemetry) {
   s.vdc_V = 0.0F;
   pr::encode(s, f);
   app.on_frame(f, 100, out);
-  EXPECT_NE(app.fault_flags() & pr::kFaultDcBusUnderVoltage, 0U);
+  EXPECT_NE(app.app().fault_flags() & pr::kFaultDcBusUnderVoltage, 0U);
   bool seen = false;
   for (const CanFrame& t : out.frames) {
     pr::TelemetryStatus st{};
@@ -292,7 +292,7 @@ TEST_F(Gate, UndervoltageFlagIsRaisedInTelemetry) {
 
 TEST_F(Gate, OvervoltageIsASafeStop) {
   run_with_bad_sample([](pr::SensorFrame& s) { s.vdc_V = 400.0F; });
-  EXPECT_EQ(app.counters().safe_stops, 1U);
+  EXPECT_EQ(app.app().counters().safe_stops, 1U);
 }
 
 TEST_F(Gate, CheckSensorNamesEachFault) {
@@ -336,16 +336,16 @@ TEST_F(App, LockstepStartedFromTheWallClockStillTimesOut) {
   app.on_frame(fuel(20.0), uptime_us + 10, out);
   std::uint64_t wall = uptime_us + 20;
   std::uint32_t k = 0;
-  for (; k < 2000 && app.state() != pr::DriveState::kSafeStop; ++k) {
+  for (; k < 2000 && app.app().state() != pr::DriveState::kSafeStop; ++k) {
     if (!app.on_frame(sensor(k), wall, out)) {
       wall += 300'000;  // held for its FuelCommand: beyond the lockstep grace
       app.poll(wall, out);
     }
   }
-  ASSERT_EQ(app.state(), pr::DriveState::kSafeStop);
+  ASSERT_EQ(app.app().state(), pr::DriveState::kSafeStop);
   EXPECT_LE(k, 1001U + 10U);  // 50 ms of 50 us frames, plus the slow tick that waited
-  EXPECT_NE(app.fault_flags() & (pr::kFaultFuelCommandTimeout | pr::kFaultDriveControlTimeout), 0U);
-  EXPECT_EQ(app.fault_flags() & pr::kFaultSensorFrameLost, 0U);
+  EXPECT_NE(app.app().fault_flags() & (pr::kFaultFuelCommandTimeout | pr::kFaultDriveControlTimeout), 0U);
+  EXPECT_EQ(app.app().fault_flags() & pr::kFaultSensorFrameLost, 0U);
 }
 
 TEST_F(App, RealTimeToLockstepSwitchKeepsTheTimeout) {
@@ -355,13 +355,13 @@ TEST_F(App, RealTimeToLockstepSwitchKeepsTheTimeout) {
   app.on_frame(control(true, true), 1'000'100, out);  // now lockstep, stamped in the same time base
   std::uint64_t wall = 1'000'200;
   std::uint32_t k = 1;
-  for (; k < 3000 && app.state() != pr::DriveState::kSafeStop; ++k) {
+  for (; k < 3000 && app.app().state() != pr::DriveState::kSafeStop; ++k) {
     if (!app.on_frame(sensor(k), wall, out)) {
       wall += 300'000;
       app.poll(wall, out);
     }
   }
-  EXPECT_EQ(app.state(), pr::DriveState::kSafeStop);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kSafeStop);
   EXPECT_LE(k, 1001U + 10U);
 }
 
@@ -389,8 +389,8 @@ TEST_F(App, MalformedSensorFramesDoNotFeedTheIoWatchdog) {
     app.poll(t, out);
   }
   EXPECT_GT(app.counters().sensor_rejected, 0U);
-  EXPECT_EQ(app.state(), pr::DriveState::kSafeStop);
-  EXPECT_NE(app.fault_flags() & pr::kFaultSensorFrameLost, 0U);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kSafeStop);
+  EXPECT_NE(app.app().fault_flags() & pr::kFaultSensorFrameLost, 0U);
 }
 
 TEST_F(App, PollStopsOnStaleCommandsWithoutASensorFrame) {
@@ -398,10 +398,10 @@ TEST_F(App, PollStopsOnStaleCommandsWithoutASensorFrame) {
   app.on_frame(fuel(20.0), 0, out);
   app.on_frame(sensor(0), 45'000, out);
   app.poll(49'000, out);
-  EXPECT_EQ(app.state(), pr::DriveState::kRunning);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kRunning);
   app.poll(55'000, out);  // I/O fresh (10 ms), FuelCommand 55 ms old
-  EXPECT_EQ(app.state(), pr::DriveState::kSafeStop);
-  EXPECT_NE(app.fault_flags() & pr::kFaultFuelCommandTimeout, 0U);
+  EXPECT_EQ(app.app().state(), pr::DriveState::kSafeStop);
+  EXPECT_NE(app.app().fault_flags() & pr::kFaultFuelCommandTimeout, 0U);
   EXPECT_FALSE(out.pwm().back().enable);  // the plant is told at once, not at its next frame
 }
 
@@ -418,19 +418,19 @@ TEST_F(App, LockstepEngineControllerKilledIsACommandTimeoutIn50msOfSimulatedTime
     if (k % 200 == 199) app.on_frame(control(true, true), wall, out);
   }
   const std::uint64_t last_command_sim_us = 999 * 50;
-  ASSERT_EQ(app.state(), pr::DriveState::kRunning);
+  ASSERT_EQ(app.app().state(), pr::DriveState::kRunning);
   std::uint64_t stop_sim_us = 0;
-  for (; k < 5000 && app.state() == pr::DriveState::kRunning; ++k) {
+  for (; k < 5000 && app.app().state() == pr::DriveState::kRunning; ++k) {
     if (!app.on_frame(sensor(k), wall, out)) {
       wall += 250'000;  // the frame is held: a quarter second of wall clock passes
       app.poll(wall, out);
     }
     stop_sim_us = std::uint64_t{k} * 50U;
   }
-  ASSERT_EQ(app.state(), pr::DriveState::kSafeStop);
+  ASSERT_EQ(app.app().state(), pr::DriveState::kSafeStop);
   EXPECT_LE(stop_sim_us - last_command_sim_us, 50'000U + 100U);
-  EXPECT_NE(app.fault_flags() & (pr::kFaultFuelCommandTimeout | pr::kFaultDriveControlTimeout), 0U);
-  EXPECT_EQ(app.fault_flags() & pr::kFaultSensorFrameLost, 0U);
+  EXPECT_NE(app.app().fault_flags() & (pr::kFaultFuelCommandTimeout | pr::kFaultDriveControlTimeout), 0U);
+  EXPECT_EQ(app.app().fault_flags() & pr::kFaultSensorFrameLost, 0U);
   EXPECT_EQ(app.counters().command_wait_abandoned, 1U);
   EXPECT_FALSE(any_enabled_pwm_not_finite(out.pwm()));
 }

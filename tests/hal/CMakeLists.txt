@@ -19,7 +19,7 @@ add_executable(fuelpump_hal_tests
   test_links.cpp
   test_candump_tool.cpp)
 target_link_libraries(fuelpump_hal_tests PRIVATE
-  fuelpump_hal_linux fuelpump_dbc fuelpump_plant fuelpump_core fuelpump_warnings GTest::gtest_main)
+  fuelpump_hal_linux fuelpump_dbc fuelpump_plant fuelpump_app fuelpump_warnings GTest::gtest_main)
 target_compile_definitions(fuelpump_hal_tests PRIVATE
   FUELPUMP_PROTOCOL_DIR="${FUELPUMP_HAL_ROOT}/hal/protocol"
   FUELPUMP_CANDUMP_EXE="$<TARGET_FILE:fuelpump-candump>")
@@ -34,8 +34,9 @@ find_program(FUELPUMP_ARM_SIZE arm-none-eabi-size)
 if(FUELPUMP_ARM_GXX AND FUELPUMP_ARM_NM AND FUELPUMP_ARM_SIZE)
   get_target_property(_warn fuelpump_warnings INTERFACE_COMPILE_OPTIONS)
   get_target_property(_core_inc fuelpump_core INTERFACE_INCLUDE_DIRECTORIES)
+  get_target_property(_app_inc fuelpump_app INTERFACE_INCLUDE_DIRECTORIES)
   string(JOIN " " _warn_str ${_warn})
-  string(JOIN ":" _inc_str ${FUELPUMP_HAL_ROOT}/hal/include ${FUELPUMP_HAL_ROOT}/hal/protocol/include ${_core_inc})
+  string(JOIN ":" _inc_str ${FUELPUMP_HAL_ROOT}/hal/include ${FUELPUMP_HAL_ROOT}/hal/protocol/include ${_core_inc} ${_app_inc})
   add_test(NAME hal.protocol_cortex_m4_compile
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/m4_protocol_check.sh
             ${FUELPUMP_ARM_GXX} ${FUELPUMP_ARM_NM} ${FUELPUMP_ARM_SIZE}

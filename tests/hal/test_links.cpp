@@ -1,4 +1,4 @@
-// The meeting point: firmware_link.hpp and plant_link.hpp, and the claim they exist
+// The meeting point: the application's protocol_link.hpp and hal's plant_link.hpp, and the claim they exist
 // for: a lockstep HIL loop over the bus is bit-identical to the in-process loop.
 // (The test may include the plant's headers; hal/ itself never does.)
 #include <gtest/gtest.h>
@@ -7,7 +7,7 @@
 #include <cstring>
 
 #include "fuelpump/core/drive.hpp"
-#include "fuelpump/hal/firmware_link.hpp"
+#include "fuelpump/app/protocol_link.hpp"
 #include "fuelpump/hal/plant_link.hpp"
 #include "fuelpump/hal/udp_bus.hpp"
 #include "fuelpump/plant/params.hpp"
@@ -15,6 +15,7 @@
 #include "fuelpump/protocol/protocol.hpp"
 
 namespace fh = fuelpump::hal;
+namespace fa = fuelpump::app;
 namespace fp = fuelpump::protocol;
 namespace core = fuelpump::core;
 namespace plant = fuelpump::plant;
@@ -48,7 +49,7 @@ struct Loop {
     plant.reset_steady(40.0 * plant::kM3sPerLpm);
     drive.configure(cfg);
     core::SensorInputs<float> first{};
-    fh::to_sensor_inputs(fh::to_sensor_frame(plant.sample(), 0), first);
+    fa::to_sensor_inputs(fh::to_sensor_frame(plant.sample(), 0), first);
     drive.reset_steady(static_cast<float>(40.0 * plant::kM3sPerLpm), first);
   }
   static core::DriveConfig<float> config(core::ControllerKind k) {
@@ -72,7 +73,7 @@ TEST(FirmwareLink, ConversionsAndUnits) {
   f.vdc_V = 270.0F;
   f.flowmeter_m3_s = 9e-4F;
   core::SensorInputs<float> in{};
-  fh::to_sensor_inputs(f, in);
+  fa::to_sensor_inputs(f, in);
   for (int i = 0; i < 6; ++i) EXPECT_EQ(bits(in.i_phase_A[i]), bits(f.i_phase_A[i]));
   EXPECT_EQ(bits(in.theta_m_rad), bits(f.theta_m_rad));
   EXPECT_EQ(bits(in.flowmeter_m3_s), bits(f.flowmeter_m3_s));
@@ -80,28 +81,28 @@ TEST(FirmwareLink, ConversionsAndUnits) {
   core::DriveOutput<float> out{};
   for (int i = 0; i < 6; ++i) out.duty[i] = 0.1F * static_cast<float>(i);
   out.enable = true;
-  const fp::PwmCommand p = fh::to_pwm_command(out, 7, 6);
+  const fp::PwmCommand p = fa::to_pwm_command(out, 7, 6);
   EXPECT_EQ(p.frame_counter, 7U);
   EXPECT_EQ(p.sensor_counter, 6U);
   for (int i = 0; i < 6; ++i) EXPECT_EQ(bits(p.duty[i]), bits(out.duty[i]));
   EXPECT_TRUE(p.enable);
 
-  const core::DriveCommand<float> c = fh::to_drive_command<float>(fp::FuelCommand{60.0F, 2.0F}, true);
+  const core::DriveCommand<float> c = fa::to_drive_command<float>(fp::FuelCommand{60.0F, 2.0F}, true);
   EXPECT_FLOAT_EQ(c.flow_at_horizon_m3_s, 1.0e-3F);  // 60 L/min = 1 L/s
   EXPECT_TRUE(c.enable);
-  EXPECT_EQ(fh::to_controller_kind(fp::Controller::kSmc), core::ControllerKind::kSmc);
-  EXPECT_EQ(fh::to_protocol_controller(core::ControllerKind::kPasmc), fp::Controller::kPasmc);
+  EXPECT_EQ(fa::to_controller_kind(fp::Controller::kSmc), core::ControllerKind::kSmc);
+  EXPECT_EQ(fa::to_protocol_controller(core::ControllerKind::kPasmc), fp::Controller::kPasmc);
 
   core::DriveTelemetry<float> tel{};
   tel.omega_rad_s = 628.3185307F;  // 6000 rpm
   tel.shaped_flow_m3_s = 56.0F / 60000.0F;
   tel.id_A = -1.5F;
   tel.iq_A = 23.0F;
-  const fp::TelemetryFlow tf = fh::to_telemetry_flow(tel, 9e-4F);
+  const fp::TelemetryFlow tf = fa::to_telemetry_flow(tel, 9e-4F);
   EXPECT_NEAR(static_cast<double>(tf.speed_rpm), 6000.0, 0.01);
   EXPECT_NEAR(static_cast<double>(tf.shaped_flow_lpm), 56.0, 1e-4);
   EXPECT_NEAR(static_cast<double>(tf.flowmeter_lpm), 54.0, 1e-4);
-  const fp::TelemetryCurrents tc = fh::to_telemetry_currents(tel);
+  const fp::TelemetryCurrents tc = fa::to_telemetry_currents(tel);
   EXPECT_EQ(tc.id_A, -1.5F);
   EXPECT_EQ(tc.iq_A, 23.0F);
 }
@@ -176,10 +177,10 @@ TEST(LockstepHil, BitIdenticalToInProcessSimulation) {
       fp::SensorFrame sf{};
       ASSERT_EQ(fp::decode(rx, sf), fp::RxStatus::kOk);
       core::SensorInputs<float> hin{};
-      fh::to_sensor_inputs(sf, hin);
+      fa::to_sensor_inputs(sf, hin);
       core::DriveOutput<float> hout{};
       hil.drive.step(hin, cmd, hout);
-      fp::encode(fh::to_pwm_command(hout, fw_counter++, sf.frame_counter), f);
+      fp::encode(fa::to_pwm_command(hout, fw_counter++, sf.frame_counter), f);
       ASSERT_TRUE(fw_bus->send(f));
       // plant process: bus -> PwmCommand -> step
       ASSERT_EQ(plant_bus->receive(&rx, 1, 2000000), 1);

@@ -5,14 +5,14 @@
 // passes its commands through the same rounding, so a lockstep HIL run and
 // the in-process simulation see the same bits.
 #include "fuelpump/hal/can_frame.hpp"
-#include "fuelpump/hal/firmware_link.hpp"
+#include "fuelpump/app/protocol_link.hpp"
 #include "fuelpump/protocol/codec.hpp"
 
 namespace fuelpump::hil {
 
 inline protocol::FuelCommand fuel_command_for(double flow_m3_s, double horizon_s) {
   protocol::FuelCommand c{};
-  c.flow_lpm = static_cast<float>(flow_m3_s / hal::kM3sPerLpm);
+  c.flow_lpm = static_cast<float>(flow_m3_s / app::kM3sPerLpm);
   c.horizon_ms = static_cast<float>(horizon_s * 1e3);
   return c;
 }
@@ -23,7 +23,7 @@ inline float flow_seen_by_firmware_m3_s(double flow_m3_s, double horizon_s) {
   protocol::encode(fuel_command_for(flow_m3_s, horizon_s), 0, f);
   protocol::FuelCommand back{};
   protocol::unpack(f, back);
-  return hal::to_drive_command<float>(back, true).flow_at_horizon_m3_s;
+  return app::to_drive_command<float>(back, true).flow_at_horizon_m3_s;
 }
 
 }  // namespace fuelpump::hil

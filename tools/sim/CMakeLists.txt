@@ -22,7 +22,7 @@ target_include_directories(fuelpump_closed_loop PUBLIC ${CMAKE_CURRENT_SOURCE_DI
   PRIVATE ${PROJECT_SOURCE_DIR}/tools/hil_rig)
 target_link_libraries(fuelpump_closed_loop
   PUBLIC fuelpump_core fuelpump_plant fuelpump_design fuelpump_metrics fuelpump_scenario
-  PRIVATE fuelpump_hal fuelpump_warnings)
+  PRIVATE fuelpump_app fuelpump_hal fuelpump_warnings)
 
 add_executable(fuelpump-sim main.cpp)
 target_link_libraries(fuelpump-sim PRIVATE fuelpump_closed_loop fuelpump_warnings)

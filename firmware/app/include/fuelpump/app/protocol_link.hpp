@@ -1,7 +1,8 @@
 #pragma once
-// The firmware's side of the meeting point: protocol structs <-> the control core's
-// types (firmware/core/include/fuelpump/core/drive.hpp). The core never includes hal;
-// the firmware's application loop includes this header. No OS, no heap, no libm.
+// The application's side of the meeting point: protocol structs <-> the control
+// core's types (firmware/core/include/fuelpump/core/drive.hpp). It lives in the
+// application because it knows both: the core never includes hal, and hal knows
+// no control law. No OS, no heap, no libm.
 //
 //   SensorFrame  -> core::SensorInputs<T>     to_sensor_inputs()
 //   core::DriveOutput<T> -> PwmCommand        to_pwm_command()
@@ -17,7 +18,7 @@
 #include "fuelpump/core/drive.hpp"
 #include "fuelpump/protocol/messages.hpp"
 
-namespace fuelpump::hal {
+namespace fuelpump::app {
 
 inline constexpr double kM3sPerLpm = 1.0e-3 / 60.0;                  // 1 L/min in m3/s
 inline constexpr double kRpmPerRadS = 60.0 / 6.28318530717958647692;  // 1 rad/s in rpm
@@ -80,4 +81,4 @@ protocol::TelemetryCurrents to_telemetry_currents(const core::DriveTelemetry<T>&
   return t;
 }
 
-}  // namespace fuelpump::hal
+}  // namespace fuelpump::app
