@@ -10,3 +10,25 @@ set(FIRMWARE_TESTS
 add_executable(fuelpump_firmware_tests ${FIRMWARE_TESTS})
 target_link_libraries(fuelpump_firmware_tests PRIVATE fuelpump_core fuelpump_warnings Eigen3::Eigen GTest::gtest_main)
 gtest_discover_tests(fuelpump_firmware_tests PROPERTIES LABELS firmware)
+
+# Fixed-point arithmetic layer (firmware/core/include/fuelpump/core/fixed):
+# property tests against exact references over the whole input range.
+add_executable(fuelpump_fixed_tests test_fixed_arith.cpp test_fixed_math.cpp)
+target_link_libraries(fuelpump_fixed_tests PRIVATE fuelpump_core fuelpump_warnings GTest::gtest_main)
+gtest_discover_tests(fuelpump_fixed_tests PROPERTIES LABELS firmware)
+
+# The integer ops compile for a Cortex-M3 with soft-float without a single
+# float/double helper call (arm-none-eabi-nm on one object instantiating all).
+find_program(FUELPUMP_ARM_GXX arm-none-eabi-g++)
+find_program(FUELPUMP_ARM_NM arm-none-eabi-nm)
+if(FUELPUMP_ARM_GXX AND FUELPUMP_ARM_NM)
+  add_test(NAME firmware.fixed.m3_soft_float_integer_only
+    COMMAND ${CMAKE_COMMAND} -DARM_GXX=${FUELPUMP_ARM_GXX} -DARM_NM=${FUELPUMP_ARM_NM}
+            -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/firmware/core/include
+            -DSOURCE=${CMAKE_CURRENT_SOURCE_DIR}/test_fixed_m3_probe.cpp
+            -DOBJECT=${CMAKE_CURRENT_BINARY_DIR}/fixed_m3_probe.o
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/test_fixed_m3_probe.cmake)
+  set_tests_properties(firmware.fixed.m3_soft_float_integer_only PROPERTIES LABELS firmware)
+else()
+  message(STATUS "firmware.fixed.m3_soft_float_integer_only disabled: arm-none-eabi-g++ / -nm not found")
+endif()

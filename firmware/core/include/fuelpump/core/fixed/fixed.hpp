@@ -230,12 +230,16 @@ constexpr Fixed<F> mul(Fixed<F> a, Fixed<F> b, SatCounter& c) {
 }
 
 // Sum of products with one rounding at the end (dot products, the preview
-// servo's sums): products are kept exact in Q(Fa+Fb) on 64 bits. A partial
+// servo's sums, theta + ts omega + ts^2/2 accel): each product Fixed<Fa> *
+// Fixed<Fb> with Fa + Fb = Fp is exact in Q(Fp) on 64 bits, so terms of
+// different formats add as long as their fractional bits sum to Fp. A partial
 // sum beyond +-(2^63 - 1) is held there; each add that overflows is counted.
-template <int Fa, int Fb>
+template <int Fp>
 class MulAcc {
  public:
+  template <int Fa, int Fb>
   constexpr void add(Fixed<Fa> a, Fixed<Fb> b, SatCounter& c) {
+    static_assert(Fa + Fb == Fp, "MulAcc<Fp>::add: the product format Fa + Fb must be Fp");
     const std::int64_t p = std::int64_t{a.raw()} * b.raw();
     if (p > 0 && acc_ > INT64_MAX - p) {
       detail::bump(c.saturated);
@@ -249,7 +253,7 @@ class MulAcc {
   }
   template <int Fr>
   constexpr Fixed<Fr> result(SatCounter& c) const {
-    return Fixed<Fr>::from_raw(detail::round_shift(acc_, Fa + Fb - Fr, c));
+    return Fixed<Fr>::from_raw(detail::round_shift(acc_, Fp - Fr, c));
   }
   constexpr std::int64_t raw() const { return acc_; }
 
