@@ -201,3 +201,12 @@ TEST_F(FakeBoardApp, NoInvalidDutyWhateverTheSample) {
     }
   }
 }
+
+TEST_F(FakeBoardApp, SensorNotReadyHoldsTheStartWithoutALatch) {
+  control(true, 0);
+  fuel(20.0, 0);
+  EXPECT_FALSE(step(50, pr::kFaultSensorNotReady));
+  EXPECT_NE(app.fault_flags() & pr::kFaultSensorNotReady, 0U);
+  EXPECT_TRUE(step(100));  // ready now: the same commands start the drive, no fault reset
+  EXPECT_EQ(app.state(), pr::DriveState::kRunning);
+}

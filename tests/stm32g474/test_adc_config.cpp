@@ -51,15 +51,15 @@ TEST(Stm32g4Adc, SequenceTiming) {
 }
 
 TEST(Stm32g4Adc, CurrentScaling) {
-  // 3.3 V / 4096 / (1 mOhm x 20) = 0.040283203125 A per count, negative (inverting
-  // amplifier); full scale +-2048 counts = +-82.5 A.
-  EXPECT_FLOAT_EQ(g4::kCurrentScale.amps_per_count, -0.040283203125f);
+  // 3.3 V / 4096 / (1 mOhm x 10) = 0.08056640625 A per count, negative (inverting
+  // amplifier); full scale +-2048 counts = +-165 A (above the application's 90 A trip).
+  EXPECT_FLOAT_EQ(g4::kCurrentScale.amps_per_count, -0.08056640625f);
   EXPECT_FLOAT_EQ(g4::kCurrentScale.nominal_offset_counts, 2048.0f);
   EXPECT_FLOAT_EQ(g4::counts_to_amps(2048u, 2048.0f, g4::kCurrentScale), 0.0f);
-  EXPECT_FLOAT_EQ(g4::counts_to_amps(2148u, 2048.0f, g4::kCurrentScale), -4.0283203125f);
-  EXPECT_FLOAT_EQ(g4::counts_to_amps(1948u, 2048.0f, g4::kCurrentScale), 4.0283203125f);
-  EXPECT_FLOAT_EQ(g4::counts_to_amps(0u, 2048.0f, g4::kCurrentScale), 82.5f);
-  EXPECT_FLOAT_EQ(g4::counts_to_amps(2048u, 2050.5f, g4::kCurrentScale), 0.1007080078125f);
+  EXPECT_FLOAT_EQ(g4::counts_to_amps(2148u, 2048.0f, g4::kCurrentScale), -8.056640625f);
+  EXPECT_FLOAT_EQ(g4::counts_to_amps(1948u, 2048.0f, g4::kCurrentScale), 8.056640625f);
+  EXPECT_FLOAT_EQ(g4::counts_to_amps(0u, 2048.0f, g4::kCurrentScale), 165.0f);
+  EXPECT_FLOAT_EQ(g4::counts_to_amps(2048u, 2050.5f, g4::kCurrentScale), 0.201416015625f);
   const g4::CurrentScale plain = g4::current_scale(3.3f, 12u, 0.002f, 10.0f, false);
   EXPECT_FLOAT_EQ(plain.amps_per_count, 0.040283203125f);
 }

@@ -1,8 +1,16 @@
 # STM32G474xE pump controller (512 KiB flash, 128 KiB SRAM incl. 32 KiB CCM SRAM).
 # Register definitions are our own (stm32g4_registers.hpp): Debian 12 has no STM32G4
-# CMSIS device package. The *_config.hpp headers are pure (no register access) and are
-# unit-tested on the host (tests/stm32g474).
+# CMSIS device package. The *_config.hpp headers and the board glue under the one
+# application (stm32g4_app_board.cpp, register blocks as parameters) are unit-tested on
+# the host (tests/stm32g474).
 include(${PROJECT_SOURCE_DIR}/cmake/FuelpumpFirmwareImage.cmake)
+
+# The one application (firmware/app) needs hal/'s portable part (fuelpump_protocol:
+# codecs, E2E receivers); a cross build does not add hal/ itself, and hal/CMakeLists.txt
+# defines only the portable part in a cross build.
+if(NOT TARGET fuelpump_protocol)
+  add_subdirectory(${PROJECT_SOURCE_DIR}/hal ${CMAKE_BINARY_DIR}/hal_portable)
+endif()
 
 add_executable(fuelpump_stm32g474
   stm32g4_vectors.c
@@ -14,13 +22,22 @@ add_executable(fuelpump_stm32g474
   stm32g4_encoder.cpp
   stm32g4_fdcan.cpp
   stm32g4_iwdg.cpp
-  stm32g4_command.cpp
+  stm32g4_app_board.cpp
   stm32g4_control.cpp
   stm32g4_main.cpp)
 set_target_properties(fuelpump_stm32g474 PROPERTIES OUTPUT_NAME fuelpump-fw-stm32g474)
-# hal/include: the portable CAN frame (fuelpump/hal/can_frame.hpp), header only.
-target_include_directories(fuelpump_stm32g474 PRIVATE ${PROJECT_SOURCE_DIR}/hal/include)
-target_link_libraries(fuelpump_stm32g474 PRIVATE fuelpump_cortex_m4 fuelpump_core fuelpump_warnings)
+target_link_libraries(fuelpump_stm32g474 PRIVATE
+  fuelpump_cortex_m4 fuelpump_app fuelpump_protocol fuelpump_core fuelpump_warnings)
+
+# No libm: the core has its own sin/cos and IEEE sqrt (firmware/core/scalar_math.hpp);
+# a libm call would be newlib's, not the arithmetic the host tests check. Same list and
+# mechanism as the PIL images (../qemu_mps2): a call becomes an undefined __wrap_<name>.
+set(_g4_libm sin cos tan asin acos atan atan2 sinh cosh tanh exp exp2 expm1 log log2 log10 log1p
+  pow sqrt cbrt hypot fmod remainder erf erfc tgamma lgamma)
+list(TRANSFORM _g4_libm APPEND "f" OUTPUT_VARIABLE _g4_libmf)
+list(APPEND _g4_libm ${_g4_libmf} sincos sincosf)
+list(TRANSFORM _g4_libm PREPEND "-Wl,--wrap=")
+target_link_options(fuelpump_stm32g474 PRIVATE ${_g4_libm})
 
 fuelpump_firmware_image(fuelpump_stm32g474
   LINKER_SCRIPT ${CMAKE_CURRENT_SOURCE_DIR}/stm32g474xe.ld

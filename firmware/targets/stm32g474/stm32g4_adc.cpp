@@ -49,26 +49,4 @@ DriverStatus adc_injected_init() {
   return ok1 && ok2 ? DriverStatus::kReady : DriverStatus::kFailed;
 }
 
-bool adc_take_end_of_sequence(bool& adc2_done) {
-  const bool done1 = (reg32(adc::kAdc1Base + adc::kIsr) & adc::kIsrJeos) != 0u;
-  adc2_done = (reg32(adc::kAdc2Base + adc::kIsr) & adc::kIsrJeos) != 0u;
-  reg32(adc::kAdc1Base + adc::kIsr) = adc::kIsrJeos | adc::kIsrJeoc;
-  reg32(adc::kAdc2Base + adc::kIsr) = adc::kIsrJeos | adc::kIsrJeoc;
-  return done1;
-}
-
-bool adc_end_of_sequence_pending() {
-  return (reg32(adc::kAdc1Base + adc::kIsr) & adc::kIsrJeos) != 0u;
-}
-
-void adc_read(AdcSample& out) {
-  out.current[0] = reg32(adc::kAdc1Base + adc::kJdr1 + 0x0u);
-  out.current[1] = reg32(adc::kAdc1Base + adc::kJdr1 + 0x4u);
-  out.current[2] = reg32(adc::kAdc1Base + adc::kJdr1 + 0x8u);
-  out.vbus = reg32(adc::kAdc1Base + adc::kJdr1 + 0xCu);
-  out.current[3] = reg32(adc::kAdc2Base + adc::kJdr1 + 0x0u);
-  out.current[4] = reg32(adc::kAdc2Base + adc::kJdr1 + 0x4u);
-  out.current[5] = reg32(adc::kAdc2Base + adc::kJdr1 + 0x8u);
-}
-
 }  // namespace fuelpump::targets::stm32g4

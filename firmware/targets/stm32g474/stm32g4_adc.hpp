@@ -22,17 +22,7 @@ inline constexpr float kBusVoltsPerCount = bus_volts_per_count(
 // JEOS interrupt of ADC1 enabled in the ADC; the NVIC line is enabled by the caller).
 DriverStatus adc_injected_init();
 
-// Raw results of one sequence: currents a1 b1 c1 a2 b2 c2, then vbus.
-struct AdcSample {
-  std::uint32_t current[6];
-  std::uint32_t vbus;
-};
-
-// In the JEOS interrupt: true if ADC1 signals the end of its injected sequence (the
-// flag is then cleared); `adc2_done` tells whether ADC2 had finished too.
-bool adc_take_end_of_sequence(bool& adc2_done);
-// True if ADC1 has completed another sequence since the flag was last cleared.
-bool adc_end_of_sequence_pending();
-void adc_read(AdcSample& out);
+// At run time the JEOS interrupt reads the data registers (AppBoard::adc_isr,
+// stm32g4_app_board.hpp).
 
 }  // namespace fuelpump::targets::stm32g4

@@ -26,7 +26,10 @@ inline constexpr std::uint32_t kBreakFilterCode = 0x3u;    // BKF = fCK_INT, N =
 inline constexpr float kAdcVref_V = 3.3f;
 inline constexpr std::uint32_t kAdcBits = 12u;
 inline constexpr float kShunt_Ohm = 0.001f;
-inline constexpr float kCurrentAmpGain = 20.0f;            // -> +-82.5 A full scale
+// Gain 10 -> +-165 A full scale: the range must contain the application's overcurrent
+// trip (SensorLimits::overcurrent_trip_A, 90 A) with margin, or a saturated reading
+// could never trip it (static_assert in stm32g4_app_board.cpp).
+inline constexpr float kCurrentAmpGain = 10.0f;
 inline constexpr bool kCurrentAmpInverting = true;
 
 // Bus voltage divider: 1.2 MOhm over 10 kOhm (399 V full scale).
@@ -38,13 +41,16 @@ inline constexpr float kVbusDividerBottom_Ohm = 10'000.0f;
 inline constexpr std::uint32_t kEncoderLines = 1024u;
 inline constexpr float kEncoderIndexOffset_rad = 0.0f;    // mechanical angle of the index vs d axis: calibrate
 inline constexpr std::uint32_t kEncoderFilterCode = 0x3u;  // ICxF / ETF = fCK_INT, N = 8
+// Until the first index pulse the count is relative to the power-up position, not to
+// the rotor's d axis: the board reports a sensor fault (kFaultSensorInvalid, latched by
+// the application until DriveControl.fault_reset) so the drive does not start on an
+// unknown angle. An absolute sensor or an alignment routine would remove this.
+inline constexpr bool kEncoderIndexRequired = true;
 
-// Supervision.
-inline constexpr float kVbusMin_V = 200.0f;   // do not run below
-inline constexpr float kVbusMax_V = 330.0f;   // latch a fault above
-inline constexpr float kSoftwareOvercurrent_A = 75.0f;     // backup of the hardware break
+// Supervision. The drive's limits (bus voltage, overcurrent, overspeed, command
+// timeouts) are the application's, the same on every board (firmware/app,
+// sensor_check.hpp SensorLimits); only what is this board's own is here.
 inline constexpr std::uint32_t kIwdgTimeout_us = 2'000u;   // 40 PWM periods
-inline constexpr std::uint32_t kCommandTimeout_periods = 1'000u;  // 50 ms (DriveControl every 10 ms)
 inline constexpr std::uint32_t kOffsetCalibrationSamples = 1'024u;  // 51.2 ms with PWM off
 inline constexpr std::uint32_t kMainLoopStall_periods = 200u;       // 10 ms without a main-loop pass
 

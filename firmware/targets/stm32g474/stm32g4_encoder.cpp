@@ -3,10 +3,6 @@
 #include "stm32g4_mmio.hpp"
 
 namespace fuelpump::targets::stm32g4 {
-namespace {
-bool g_index_seen = false;  // written only by the fast-loop interrupt (encoder_read)
-}  // namespace
-
 DriverStatus encoder_init() {
   constexpr std::uintptr_t b = tim::kTim4Base;
   modify(rcc::kApb1Enr1, 0u, rcc::kApb1Enr1Tim4En);
@@ -25,15 +21,6 @@ DriverStatus encoder_init() {
   reg32(b + tim::kSr) = 0u;
   reg32(b + tim::kCr1) = kEncoderConfig.cr1;
   return reg32(b + tim::kArr) == kEncoderConfig.arr ? DriverStatus::kReady : DriverStatus::kFailed;
-}
-
-EncoderReading encoder_read() {
-  constexpr std::uintptr_t b = tim::kTim4Base;
-  if ((reg32(b + tim::kSr) & tim::kSrIdxf) != 0u) {
-    reg32(b + tim::kSr) = ~tim::kSrIdxf;  // rc_w0
-    g_index_seen = true;
-  }
-  return {reg32(b + tim::kCnt) & 0xFFFFu, g_index_seen};
 }
 
 }  // namespace fuelpump::targets::stm32g4

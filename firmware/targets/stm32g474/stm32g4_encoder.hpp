@@ -1,7 +1,7 @@
 #pragma once
 // Rotor position from an ABZ incremental encoder on TIM4 (register values from
 // stm32g4_encoder_config.hpp). The angle is absolute only once the index has been seen:
-// until then the drive is not allowed to run (stm32g4_supervisor.hpp).
+// until then the board reports a sensor fault (board::kEncoderIndexRequired).
 #include <cstdint>
 
 #include "stm32g4_board_config.hpp"
@@ -16,10 +16,6 @@ static_assert(kEncoderConfig.arr == kEncoderCountsPerTurn - 1u && kEncoderConfig
 
 DriverStatus encoder_init();
 
-struct EncoderReading {
-  std::uint32_t count;
-  bool index_seen;   // latched: some index pulse since start-up
-};
-EncoderReading encoder_read();
+// At run time the fast loop reads CNT and the index flag (AppBoard::adc_isr).
 
 }  // namespace fuelpump::targets::stm32g4

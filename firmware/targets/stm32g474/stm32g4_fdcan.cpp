@@ -9,26 +9,7 @@ constexpr std::uintptr_t kBase = fdcan::kFdcan1Base;
 constexpr std::uintptr_t kRam = fdcan::kSramBase;  // FDCAN1 owns the first 0x350 bytes
 constexpr std::uint32_t kPolls = 100'000u;
 
-RxRing g_rx_ring;
 volatile FdcanCounters g_counters{};
-
-void drain_fifo(std::uintptr_t status_reg, std::uintptr_t ack_reg, std::uintptr_t fifo_offset) {
-  for (std::uint32_t guard = 0; guard < fdcan::kRxFifoElements; ++guard) {
-    const std::uint32_t status = reg32(kBase + status_reg);
-    if ((status & fdcan::kRxfsFillMask) == 0u) {
-      return;
-    }
-    const std::uint32_t get = (status >> fdcan::kRxfsGetShift) & fdcan::kRxfsGetMask;
-    const std::uintptr_t element = kRam + fifo_offset + get * fdcan::kRxElementWords * 4u;
-    std::uint32_t words[fdcan::kRxElementWords];
-    for (std::uint32_t w = 0; w < fdcan::kRxElementWords; ++w) {
-      words[w] = reg32(element + 4u * w);  // the message RAM takes 32-bit accesses
-    }
-    reg32(kBase + ack_reg) = get;
-    g_rx_ring.push(decode_rx_element(words));
-    g_counters.received = g_counters.received + 1u;
-  }
-}
 
 }  // namespace
 
@@ -59,7 +40,7 @@ DriverStatus fdcan_init() {
     reg32(kRam + fdcan::kRamStandardFilters + 4u * i) = kStandardFilters[i];
   }
   reg32(kBase + fdcan::kRxgfc) = kFdcanConfig.rxgfc;
-  reg32(kBase + fdcan::kTxbc) = 0u;  // Tx FIFO mode (unused for now)
+  reg32(kBase + fdcan::kTxbc) = 0u;  // TFQM = 0: Tx FIFO mode (telemetry, in order)
 
   reg32(kBase + fdcan::kIr) = 0x00FFFFFFu;  // clear every flag (rc_w1)
   reg32(kBase + fdcan::kIls) = kFdcanConfig.ils;
@@ -80,22 +61,6 @@ void fdcan_poll() {
   }
 }
 
-RxRing& fdcan_rx_ring() { return g_rx_ring; }
 const volatile FdcanCounters& fdcan_counters() { return g_counters; }
 
 }  // namespace fuelpump::targets::stm32g4
-
-extern "C" void FDCAN1_IT0_IRQHandler(void) {
-  namespace g4 = fuelpump::targets::stm32g4;
-  using g4::reg32;
-  const std::uint32_t ir = reg32(g4::fdcan::kFdcan1Base + g4::fdcan::kIr);
-  reg32(g4::fdcan::kFdcan1Base + g4::fdcan::kIr) = ir;  // clear what we are about to handle
-  if ((ir & (g4::fdcan::kIrRf0l | g4::fdcan::kIrRf1l)) != 0u) {
-    g4::g_counters.fifo_lost = g4::g_counters.fifo_lost + 1u;
-  }
-  if ((ir & g4::fdcan::kIrBo) != 0u) {
-    g4::g_counters.bus_off = g4::g_counters.bus_off + 1u;
-  }
-  g4::drain_fifo(g4::fdcan::kRxf0s, g4::fdcan::kRxf0a, g4::fdcan::kRamRxFifo0);
-  g4::drain_fifo(g4::fdcan::kRxf1s, g4::fdcan::kRxf1a, g4::fdcan::kRamRxFifo1);
-}

@@ -1,12 +1,12 @@
-// STM32G474 pump controller: clock tree, pins, drivers, the control core in the ADC
-// interrupt (stm32g4_control.cpp). Starts in the safe state (PWM off, MOE = 0) and stays
-// there until a valid command arrives over FDCAN - which, until hal/protocol's decoder
-// is wired into on_command_frame() (stm32g4_command.hpp), never happens.
+// STM32G474 pump controller: clock tree, pins, drivers, the one application
+// (firmware/app) in the ADC interrupt (stm32g4_control.cpp, stm32g4_app_board.hpp).
+// Starts with the PWM off (MOE = 0); the drive starts by the application's start rule
+// when valid commands arrive over FDCAN, exactly as on the other boards; the main loop
+// carries the frames both ways.
 #include "fuelpump/targets/cortex_m4.hpp"
 #include "fuelpump/targets/exit_status.h"
 #include "stm32g4_adc.hpp"
 #include "stm32g4_clock.hpp"
-#include "stm32g4_command.hpp"
 #include "stm32g4_control.hpp"
 #include "stm32g4_encoder.hpp"
 #include "stm32g4_fdcan.hpp"
@@ -14,7 +14,6 @@
 #include "stm32g4_iwdg.hpp"
 #include "stm32g4_mmio.hpp"
 #include "stm32g4_pwm.hpp"
-#include "stm32g4_supervisor.hpp"
 
 namespace {
 
@@ -94,16 +93,12 @@ int main() {
     g_boot_report.pwm_start = g4::pwm_start();  // from here the ADC interrupt runs at 20 kHz
     fast_loop_running = g_boot_report.pwm_start == DriverStatus::kReady;
     if (!fast_loop_running) {
-      g4::control_latch_fault(g4::kFaultPwmStart);
+      // No ADC trigger, no fast step: the outputs stay off (the application never runs).
+      g4::pwm_force_outputs_off();
     }
   }
 
-  g4::RxRing& ring = g4::fdcan_rx_ring();
   for (;;) {
-    g4::Frame frame;
-    while (ring.pop(frame)) {
-      g4::on_command_frame(frame);
-    }
     g4::fdcan_poll();
     g4::control_main_loop_pass();
     if (!fast_loop_running && g_boot_report.iwdg == DriverStatus::kReady) {

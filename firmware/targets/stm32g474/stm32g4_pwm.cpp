@@ -65,31 +65,4 @@ void pwm_force_outputs_off() {
   modify(tim::kTim8Base + tim::kBdtr, tim::kBdtrMoe, 0u);
 }
 
-void pwm_enable_outputs() {
-  modify(tim::kTim1Base + tim::kBdtr, 0u, tim::kBdtrMoe);
-  modify(tim::kTim8Base + tim::kBdtr, 0u, tim::kBdtrMoe);
-}
-
-bool pwm_outputs_enabled() {
-  return (reg32(tim::kTim1Base + tim::kBdtr) & tim::kBdtrMoe) != 0u &&
-         (reg32(tim::kTim8Base + tim::kBdtr) & tim::kBdtrMoe) != 0u;
-}
-
-void pwm_write_ccr(const std::uint32_t (&ccr)[6]) {
-  reg32(tim::kTim1Base + tim::kCcr1) = ccr[0];
-  reg32(tim::kTim1Base + tim::kCcr2) = ccr[1];
-  reg32(tim::kTim1Base + tim::kCcr3) = ccr[2];
-  reg32(tim::kTim8Base + tim::kCcr1) = ccr[3];
-  reg32(tim::kTim8Base + tim::kCcr2) = ccr[4];
-  reg32(tim::kTim8Base + tim::kCcr3) = ccr[5];
-}
-
-bool pwm_take_update_flag() {
-  const bool set = (reg32(tim::kTim1Base + tim::kSr) & tim::kSrUif) != 0u;
-  if (set) {
-    reg32(tim::kTim1Base + tim::kSr) = ~tim::kSrUif;  // rc_w0: only UIF cleared
-  }
-  return set;
-}
-
 }  // namespace fuelpump::targets::stm32g4

@@ -45,13 +45,7 @@ DriverStatus pwm_start();
 // MOE = 0 on both timers (safe state). Callable from any context, also before pwm_init
 // (writes to an unclocked timer are ignored).
 void pwm_force_outputs_off();
-// MOE = 1 on both timers; has no effect while a break input is active.
-void pwm_enable_outputs();
-bool pwm_outputs_enabled();
-
-// CCR1..3 of TIM1 (ccr[0..2]) and TIM8 (ccr[3..5]); preloaded, taken at the next update.
-void pwm_write_ccr(const std::uint32_t (&ccr)[6]);
-// TIM1 update flag: set at each update event (the valley); read-and-clear.
-bool pwm_take_update_flag();
+// At run time the fast loop writes CCR1..3 of TIM1 (a1 b1 c1) and TIM8 (a2 b2 c2) and
+// MOE (AppBoard::apply, stm32g4_app_board.hpp).
 
 }  // namespace fuelpump::targets::stm32g4

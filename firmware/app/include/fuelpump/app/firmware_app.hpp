@@ -33,8 +33,9 @@
 // a phase current beyond overcurrent_trip_A an overcurrent; a speed estimate
 // above overspeed_rad_s an overspeed; a duty that is not a number in [0, 1] an
 // output fault; a board fault (ADC, offsets) a sensor fault. Each is a safe
-// stop with PWM off and its flag in telemetry; all but the bus faults stay
-// latched until DriveControl.fault_reset, bus faults clear when the bus is back.
+// stop with PWM off and its flag in telemetry; all but the bus faults and a
+// sensor not ready yet (the board's kFaultSensorNotReady: the encoder index not
+// passed) stay latched until DriveControl.fault_reset; those clear by themselves.
 // No duty that is not finite is ever handed to a board.
 // The clock: microseconds of one monotonic time base, the board's. On the MCU
 // the PWM period count; in HIL real time the wall clock; in HIL lockstep the
@@ -98,6 +99,7 @@ class FirmwareApp {
   const pr::DriveControl& control() const { return control_; }
   // The last fast step's output (for logs); valid when last_step_ran().
   const core::DriveOutput<float>& last_output() const { return out_; }
+  const core::DriveCommand<float>& last_command() const { return cmd_; }
   bool last_step_ran() const { return stepped_; }
   // For a board that paces the steps on the commands (HIL lockstep).
   std::uint64_t run_steps() const { return run_steps_; }                      // steps since the start
@@ -143,7 +145,8 @@ class FirmwareApp {
       safe_stop(sample_faults, out);
       return false;
     }
-    drive_.step(in, to_drive_command<float>(fuel_, true), out_);
+    cmd_ = to_drive_command<float>(fuel_, true);
+    drive_.step(in, cmd_, out_);
     std::uint32_t after = 0;  // overspeed (the estimate) and the duties themselves, before any is applied
     if (!within(drive_.telemetry().omega_rad_s, -cfg_.limits.overspeed_rad_s, cfg_.limits.overspeed_rad_s)) {
       after |= pr::kFaultOverSpeed;
@@ -252,6 +255,7 @@ class FirmwareApp {
   AppConfig cfg_{};
   core::Drive<float> drive_{};
   core::DriveOutput<float> out_{};
+  core::DriveCommand<float> cmd_{};
   pr::CommandReceiver rx_{};
   pr::FuelCommand fuel_{};
   pr::DriveControl control_{};

@@ -93,6 +93,7 @@ enum FaultFlag : std::uint8_t {
 enum FaultFlagWide : std::uint32_t {
   kFaultSensorInvalid = 1U << 8U,  // a sensor value not finite or outside its signal range
   kFaultOutputInvalid = 1U << 9U,  // the core produced a duty that is not finite or not in [0, 1]
+  kFaultSensorNotReady = 1U << 10U,  // a sensor not valid yet (e.g. the encoder index not passed): no start, not latched
 };
 
 struct TelemetryFlow {
