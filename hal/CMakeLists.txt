@@ -60,7 +60,7 @@ target_link_libraries(fuelpump_hal_linux PUBLIC fuelpump_hal PRIVATE fuelpump_wa
 
 # candump -L for any make_bus() transport (UDP included).
 add_executable(fuelpump-candump linux/tools/fuelpump_candump.cpp)
-target_link_libraries(fuelpump-candump PRIVATE fuelpump_hal_linux fuelpump_warnings)
+target_link_libraries(fuelpump-candump PRIVATE fuelpump_hal_linux fuelpump_cli fuelpump_warnings)
 
 # For tests that build the sources into a static binary of their own (the vcan
 # self-test links -static, which the sanitizer runtimes cannot).

@@ -11,5 +11,5 @@ target_link_libraries(fuelpump_plant PRIVATE fuelpump_warnings)
 
 add_executable(fuelpump-plant apps/fuelpump_plant_main.cpp apps/plant_bus.cpp)
 # --bus mode: the HIL transports and codecs (hal), the scenario files (tools/sim).
-target_link_libraries(fuelpump-plant PRIVATE fuelpump_plant fuelpump_hal_linux fuelpump_scenario fuelpump_rt fuelpump_warnings)
+target_link_libraries(fuelpump-plant PRIVATE fuelpump_plant fuelpump_hal_linux fuelpump_scenario fuelpump_rt fuelpump_cli fuelpump_warnings)
 set_target_properties(fuelpump-plant PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -19,12 +19,14 @@
 #include <vector>
 
 #include "fuelpump/app/hil_io_link.hpp"
+#include "fuelpump/cli/cli.hpp"
 #include "fuelpump/hal/bus_factory.hpp"
 #include "fuelpump/hal/candump_log.hpp"
 #include "fuelpump/rt/clock.hpp"
 #include "fuelpump/rt/options.hpp"
 #include "fuelpump/rt/rt_thread.hpp"
 #include "firmware_step_log.hpp"
+#include "recording_bus.hpp"
 #include "fuelpump_preview_gains_default.hpp"
 
 namespace {
@@ -46,58 +48,10 @@ class BusOutbox final : public fuelpump::app::Outbox {
   fuelpump::hal::Bus& bus_;
 };
 
-// Every frame sent and received, kept in memory (preallocated) and written as
-// candump -l at exit: no file I/O on the fast path. Frames beyond the capacity
-// are counted, never silently lost.
-class RecordingBus final : public fuelpump::hal::Bus {
- public:
-  RecordingBus(fuelpump::hal::Bus& inner, std::size_t capacity) : inner_(inner) { rec_.reserve(capacity); }
-  using Bus::receive;
-  bool send(const fuelpump::hal::CanFrame& f) override {
-    keep(f, fuelpump::hal::realtime_ns());
-    return inner_.send(f);
-  }
-  int receive(fuelpump::hal::CanFrame* out, int max, int timeout_us, std::int64_t* stamps_ns) override {
-    std::int64_t local[64];
-    std::int64_t* stamps = stamps_ns != nullptr ? stamps_ns : local;
-    const int n = inner_.receive(out, stamps_ns != nullptr ? max : (max > 64 ? 64 : max), timeout_us, stamps);
-    for (int i = 0; i < n; ++i) keep(out[i], stamps[i]);
-    return n;
-  }
-  const char* name() const override { return inner_.name(); }
-  const char* last_error() const override { return inner_.last_error(); }
-  fuelpump::hal::BusStats stats() const override { return inner_.stats(); }
-  bool write(fuelpump::hal::CandumpWriter& w) const {
-    bool ok = true;
-    for (const Rec& r : rec_) ok = w.write(r.frame, r.stamp_ns) && ok;
-    return w.flush() && ok;
-  }
-  std::uint64_t dropped() const { return dropped_; }
+// Every frame sent and received, in memory, written in time order at exit (recording_bus.hpp).
+using fuelpump::fw::RecordingBus;
 
- private:
-  struct Rec {
-    fuelpump::hal::CanFrame frame;
-    std::int64_t stamp_ns;
-  };
-  void keep(const fuelpump::hal::CanFrame& f, std::int64_t stamp_ns) {
-    if (rec_.size() < rec_.capacity()) {
-      rec_.push_back({f, stamp_ns});
-    } else {
-      ++dropped_;
-    }
-  }
-  fuelpump::hal::Bus& inner_;
-  std::vector<Rec> rec_;
-  std::uint64_t dropped_ = 0;
-};
-
-int usage(const char* why) {
-  std::fprintf(stderr,
-               "fuelpump-fw: %s\nusage: fuelpump-fw --bus BUS [--bus-log FILE] [--step-log FILE] [--max-steps N] "
-               "[--quiet] [--cpu N] [--priority P]\n  BUS: %s\n",
-               why, fuelpump::hal::kBusSpecSyntax);
-  return 2;
-}
+constexpr std::size_t kMaxSteps = 12'000'000;
 
 }  // namespace
 
@@ -110,34 +64,21 @@ int main(int argc, char** argv) {
   std::size_t max_steps = 2000000;
   bool quiet = false;
   int cpu = -1, priority = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> std::string { return i + 1 < argc ? argv[++i] : std::string(); };
-    if (a == "--bus") {
-      bus_spec = value();
-    } else if (a == "--bus-log") {
-      bus_log = value();
-    } else if (a == "--step-log") {
-      step_log = value();
-    } else if (a == "--max-steps") {
-      char* end = nullptr;
-      const std::string v = value();
-      max_steps = std::strtoull(v.c_str(), &end, 10);
-      if (v.empty() || *end != '\0' || max_steps == 0) return usage("--max-steps takes a positive integer");
-    } else if (a == "--cpu" || a == "--priority") {
-      long long n = 0;
-      const std::string v = value();
-      if (!fuelpump::rt::parse_int(v, n) || n < (a == "--cpu" ? -1 : 0) || n > 99) {
-        return usage((a + ": '" + v + "' is not a valid value").c_str());
-      }
-      (a == "--cpu" ? cpu : priority) = static_cast<int>(n);
-    } else if (a == "--quiet") {
-      quiet = true;
-    } else {
-      return usage(("unknown argument '" + a + "'").c_str());
-    }
-  }
-  if (bus_spec.empty()) return usage("--bus is required");
+  CLI::App cli{std::string("The firmware on the Linux HAL: reacts to frames on BUS.\n  BUS: ") +
+                   fuelpump::hal::kBusSpecSyntax,
+               "fuelpump-fw"};
+  cli.add_option("--bus", bus_spec, "the bus to the plant and the engine controller")->required();
+  cli.add_option("--bus-log", bus_log, "write every frame at exit (candump -l)");
+  cli.add_option("--step-log", step_log, "write one CSV row per drive step at exit");
+  // Both logs are preallocated for this many steps: 12e6 is 10 min at 20 kHz
+  // (about 4 GB with --bus-log), a bound that keeps the allocation sane.
+  cli.add_option("--max-steps", max_steps, "steps the logs hold (default 2000000)")
+      ->check(CLI::Range(std::size_t{1}, kMaxSteps));
+  cli.add_option("--cpu", cpu, "pin to CPU N (default -1: not pinned)")->check(CLI::Range(-1, 4095));
+  cli.add_option("--priority", priority, "SCHED_FIFO priority 1..99 (default 0: SCHED_OTHER)")
+      ->check(CLI::Range(0, 99));
+  cli.add_flag("--quiet", quiet, "no start and exit summary on stderr");
+  if (const int rc = fuelpump::cli::parse(cli, argc, argv); rc >= 0) return rc;
 
   fh::BusOptions opt;
   opt.rx_ids.assign(std::begin(fuelpump::protocol::kFirmwareRxIds), std::end(fuelpump::protocol::kFirmwareRxIds));
@@ -214,6 +155,11 @@ int main(int argc, char** argv) {
                  static_cast<unsigned long long>(io.sensor_rejected), static_cast<unsigned long long>(c.safe_stops),
                  static_cast<unsigned long long>(c.recoveries), app.app().commands().rejects().total(),
                  static_cast<unsigned long long>(outbox.failed));
+  }
+  // What else arrived on the bus (e.g. random datagrams on a UDP port), even when
+  // quiet if anything was dropped.
+  if (!quiet || bus->stats().rx_dropped != 0U) {
+    std::fprintf(stderr, "fuelpump-fw: %s\n", fh::bus_stats_line(*bus).c_str());
   }
   if (steps_not_logged != 0U) {
     std::fprintf(stderr, "fuelpump-fw: step log full: %llu steps not logged (raise --max-steps)\n",

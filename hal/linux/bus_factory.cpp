@@ -1,6 +1,7 @@
 #include "fuelpump/hal/bus_factory.hpp"
 
 #include <cstddef>
+#include <string>
 
 #include "fuelpump/hal/socketcan_bus.hpp"
 
@@ -152,6 +153,21 @@ BusOpenResult make_bus(const std::string& spec, const BusOptions& opt) {
   }
   if (r.bus) r.error.clear();
   return r;
+}
+
+std::string bus_stats_line(const Bus& bus) {
+  const BusStats st = bus.stats();
+  std::string s = std::string("bus ") + bus.name() + ": rx " + std::to_string(st.rx_frames) + " frames, tx " +
+                  std::to_string(st.tx_frames) + ", tx errors " + std::to_string(st.tx_errors) + ", dropped " +
+                  std::to_string(st.rx_dropped);
+  std::string why;
+  for (unsigned r = 0; r < kRxDropReasonCount; ++r) {
+    if (st.rx_dropped_by[r] == 0U) continue;
+    why += (why.empty() ? "" : " ") + std::string(to_string(static_cast<RxDropReason>(r))) + " " +
+           std::to_string(st.rx_dropped_by[r]);
+  }
+  if (!why.empty()) s += " (" + why + ")";
+  return s + ", filtered " + std::to_string(st.rx_filtered);
 }
 
 }  // namespace fuelpump::hal

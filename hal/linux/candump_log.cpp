@@ -2,6 +2,8 @@
 
 #include <cerrno>
 #include <cstring>
+#include <limits>
+#include <string>
 #include <utility>
 
 #include "fuelpump/hal/bus_options.hpp"
@@ -75,7 +77,15 @@ bool parse_candump_line(const std::string& line_in, CandumpRecord* out, std::str
     err = "candump line: time stamp is not SECONDS.MICROSECONDS (6 digits): " + line;
     return false;
   }
-  r.stamp_ns = std::stoll(sec) * 1000000000LL + std::stoll(usec) * 1000LL;
+  // At most 12 digits (checked above), so stoll cannot throw; the product must
+  // still fit the int64 nanoseconds (up to 9223372036.854775 s, the year 2262).
+  const long long sec_v = std::stoll(sec);
+  const long long usec_ns = std::stoll(usec) * 1000LL;
+  if (sec_v > (std::numeric_limits<std::int64_t>::max() - usec_ns) / 1000000000LL) {
+    err = "candump line: time stamp beyond 9223372036.854775 s (int64 ns): " + line;
+    return false;
+  }
+  r.stamp_ns = sec_v * 1000000000LL + usec_ns;
   // " IFACE "
   if (close + 1 >= line.size() || line[close + 1] != ' ') {
     err = "candump line: expected ' ' after the time stamp: " + line;

@@ -28,8 +28,16 @@ void to_datagram(const CanFrame& f, std::uint8_t (&out)[kUdpDatagramSize]) {
   std::memcpy(out + 8, f.data, len);
 }
 
-bool from_datagram(const std::uint8_t* d, std::size_t n, CanFrame* out) {
-  if (d == nullptr || out == nullptr || n != kUdpDatagramSize) return false;
+bool from_datagram(const std::uint8_t* d, std::size_t n, CanFrame* out) { return from_datagram(d, n, out, nullptr); }
+
+bool from_datagram(const std::uint8_t* d, std::size_t n, CanFrame* out, RxDropReason* why) {
+  RxDropReason unused{};
+  RxDropReason& reason = why != nullptr ? *why : unused;
+  auto drop = [&reason](RxDropReason r) {
+    reason = r;
+    return false;
+  };
+  if (d == nullptr || out == nullptr || n != kUdpDatagramSize) return drop(RxDropReason::kWrongSize);
   CanFrame f{};
   f.id = static_cast<std::uint32_t>(d[0]) | (static_cast<std::uint32_t>(d[1]) << 8U) |
          (static_cast<std::uint32_t>(d[2]) << 16U) | (static_cast<std::uint32_t>(d[3]) << 24U);
@@ -37,14 +45,14 @@ bool from_datagram(const std::uint8_t* d, std::size_t n, CanFrame* out) {
   const std::uint8_t flags = d[5];
   f.fd = (flags & kDatagramFlagFdf) != 0U;
   if (f.fd) {
-    if ((flags & ~(kDatagramFlagFdf | kDatagramFlagBrs | kDatagramFlagEsi)) != 0U) return false;
+    if ((flags & ~(kDatagramFlagFdf | kDatagramFlagBrs | kDatagramFlagEsi)) != 0U) return drop(RxDropReason::kBadFlags);
   } else if (flags != 0U) {
-    return false;
+    return drop(RxDropReason::kBadFlags);
   }
-  if (d[6] != 0U || d[7] != 0U) return false;
-  if (!is_well_formed(f)) return false;  // also rejects the RTR and error flags
+  if (d[6] != 0U || d[7] != 0U) return drop(RxDropReason::kReservedSet);
+  if (!is_well_formed(f)) return drop(RxDropReason::kMalformedFrame);  // also rejects the RTR and error flags
   for (std::size_t i = 8U + f.len; i < kUdpDatagramSize; ++i) {
-    if (d[i] != 0U) return false;
+    if (d[i] != 0U) return drop(RxDropReason::kPaddingSet);
   }
   std::memcpy(f.data, d + 8, f.len);
   *out = f;
@@ -219,8 +227,10 @@ int UdpBus::receive(CanFrame* out, int max, int timeout_us, std::int64_t* stamps
       return n > 0 ? n : -1;
     }
     CanFrame f{};
-    if ((msg.msg_flags & MSG_TRUNC) != 0 || !from_datagram(d, static_cast<std::size_t>(r), &f)) {
+    RxDropReason why = RxDropReason::kWrongSize;  // MSG_TRUNC: longer than one frame
+    if ((msg.msg_flags & MSG_TRUNC) != 0 || !from_datagram(d, static_cast<std::size_t>(r), &f, &why)) {
       ++stats_.rx_dropped;
+      ++stats_.rx_dropped_by[static_cast<unsigned>(why)];
       continue;
     }
     if (!accepted(f.id)) {

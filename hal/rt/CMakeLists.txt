@@ -13,7 +13,7 @@ add_library(fuelpump_rt STATIC
   src/rt_thread.cpp
   src/system_info.cpp)
 target_include_directories(fuelpump_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fuelpump_rt PUBLIC Threads::Threads PRIVATE fuelpump_warnings)
+target_link_libraries(fuelpump_rt PUBLIC Threads::Threads fuelpump_cli PRIVATE fuelpump_warnings)
 target_compile_features(fuelpump_rt PUBLIC cxx_std_17)
 
 # The control core's workload without plant or bus: a synthetic steady sensor

@@ -25,13 +25,13 @@
 #include <string>
 #include <vector>
 
+#include "fuelpump/cli/cli.hpp"
 #include "fuelpump/hal/bus_factory.hpp"
 #include "fuelpump/hal/plant_link.hpp"
 #include "fuelpump/plant/params.hpp"
 #include "fuelpump/plant/plant.hpp"
 #include "fuelpump/protocol/codec.hpp"
 #include "fuelpump/rt/clock.hpp"
-#include "fuelpump/rt/options.hpp"
 #include "fuelpump/rt/periodic.hpp"
 #include "fuelpump/rt/report.hpp"
 #include "fuelpump/rt/rt_thread.hpp"
@@ -75,49 +75,45 @@ bool write_log(const std::string& path, const std::vector<Row>& rows) {
 
 std::int64_t now_ns() { return fuelpump::rt::monotonic_ns(); }
 
+// Longest run: the log keeps every period's row in memory (about 100 B each).
+constexpr double kMaxDuration_s = 600.0;
+constexpr double kMaxAnswerTimeout_ms = 3.6e6;       // one hour
+constexpr double kMaxDeadlineThreshold_us = 1.0e6;   // one second
+
 int bad(const std::string& why) {
-  std::fprintf(stderr,
-               "fuelpump-plant: %s\nusage: fuelpump-plant --bus BUS (--case ID | --scenario FILE) [--params FILE]\n"
-               "                      [--mode lockstep|realtime] [--log FILE] [--answer-timeout-ms MS]\n"
-               "                      [--cpu N] [--priority P]\n",
-               why.c_str());
+  std::fprintf(stderr, "fuelpump-plant: %s\n(run 'fuelpump-plant --bus x --help' for the usage)\n", why.c_str());
   return kExitBadInput;
 }
 
 }  // namespace
 
 int plant_bus_main(int argc, char** argv) {
+  CLI::App app{"fuelpump-plant --bus: the plant emulator as its own process on the HIL bus", "fuelpump-plant"};
   std::string bus_spec, case_id, scenario_file, params_file, log_file, mode = "lockstep";
   double answer_timeout_ms = 5000.0;
   int cpu = -1, priority = 0;
-  double duration_s = -1.0, threshold_us = 0.0;
+  double duration_s = 0.0, threshold_us = 0.0;
   std::string timing_json, timing_hist;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (i + 1 >= argc) return bad(a + " needs a value");
-    const std::string v = argv[++i];
-    if (a == "--bus") bus_spec = v;
-    else if (a == "--case") case_id = v;
-    else if (a == "--scenario") scenario_file = v;
-    else if (a == "--params") params_file = v;
-    else if (a == "--log") log_file = v;
-    else if (a == "--mode") mode = v;
-    else if (a == "--answer-timeout-ms") { if (!fuelpump::rt::parse_double(v, answer_timeout_ms)) return bad(a + ": '" + v + "' is not a number"); }
-    else if (a == "--cpu" || a == "--priority") {
-      long long n = 0;
-      if (!fuelpump::rt::parse_int(v, n) || n < (a == "--cpu" ? -1 : 0) || n > 99) return bad(a + ": '" + v + "' is not a valid value");
-      (a == "--cpu" ? cpu : priority) = static_cast<int>(n);
-    }
-    else if (a == "--duration-s") { if (!fuelpump::rt::parse_double(v, duration_s) || !(duration_s > 0.0)) return bad(a + ": '" + v + "' is not a positive number"); }
-    else if (a == "--deadline-threshold-us") { if (!fuelpump::rt::parse_double(v, threshold_us) || threshold_us < 0.0) return bad(a + ": '" + v + "' is not a number >= 0"); }
-    else if (a == "--timing-json") timing_json = v;
-    else if (a == "--timing-hist") timing_hist = v;
-    else return bad("unknown argument '" + a + "'");
-  }
-  if (bus_spec.empty()) return bad("--bus is required");
+  app.add_option("--bus", bus_spec, "the bus: socketcan:IFACE or udp:HOST:PORT:PEER,PEER")->required();
+  CLI::Option* case_opt = app.add_option("--case", case_id, "paper case 1, 2.1, 2.2 or 3");
+  CLI::Option* scenario_opt = app.add_option("--scenario", scenario_file, "a scenario file (TOML)");
+  case_opt->excludes(scenario_opt);
+  app.add_option("--params", params_file, "'key = value' overrides of the plant parameters");
+  app.add_option("--mode", mode, "lockstep (default) or realtime")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--log", log_file, "write the plant's side of every row (CSV) at the end");
+  app.add_option("--answer-timeout-ms", answer_timeout_ms, "lockstep: wall-clock wait for each answer (default 5000)")
+      ->check(fuelpump::cli::finite_range(1e-3, kMaxAnswerTimeout_ms));
+  app.add_option("--cpu", cpu, "pin to this CPU (-1: no pinning)")->check(CLI::Range(-1, 99));
+  app.add_option("--priority", priority, "SCHED_FIFO priority (0: normal scheduling)")->check(CLI::Range(0, 99));
+  CLI::Option* duration_opt = app.add_option("--duration-s", duration_s, "run this long instead of the scenario's")
+                                  ->check(fuelpump::cli::finite_range(1e-4, kMaxDuration_s));
+  app.add_option("--deadline-threshold-us", threshold_us, "real time: lateness counted as a missed deadline")
+      ->check(fuelpump::cli::finite_range(0.0, kMaxDeadlineThreshold_us));
+  app.add_option("--timing-json", timing_json, "real time: the loop's timing report (JSON)");
+  app.add_option("--timing-hist", timing_hist, "real time: the lateness histogram (CSV)");
+  if (const int rc = fuelpump::cli::parse(app, argc, argv); rc >= 0) return rc;
   if (case_id.empty() == scenario_file.empty()) return bad("give exactly one of --case and --scenario");
-  if (mode != "lockstep" && mode != "realtime") return bad("--mode is lockstep or realtime");
-  if (!(answer_timeout_ms > 0.0)) return bad("--answer-timeout-ms must be positive");
 
   fs::Scenario sc;
   fp::PlantParams pp;
@@ -129,10 +125,18 @@ int plant_bus_main(int argc, char** argv) {
     return kExitBadInput;
   }
   pp = fs::apply_plant_errors(pp, sc.plant_errors);
-  fp::Plant plant(pp);
-  plant.reset_steady(sc.start_flow_m3_s);
+  std::unique_ptr<fp::Plant> plant_ptr;
+  try {
+    plant_ptr = std::make_unique<fp::Plant>(pp);
+    plant_ptr->reset_steady(sc.start_flow_m3_s);
+  } catch (const std::exception& e) {  // the scenario's errors or start flow out of the plant's range
+    std::fprintf(stderr, "fuelpump-plant: %s: %s\n", sc.source_path.c_str(), e.what());
+    return kExitBadInput;
+  }
+  fp::Plant& plant = *plant_ptr;
   const double tf = plant.pwm_period_s();
-  const auto steps = static_cast<std::uint64_t>(std::llround((duration_s > 0.0 ? duration_s : sc.duration_s) / tf));
+  const double run_s = duration_opt->count() > 0 ? duration_s : sc.duration_s;
+  const auto steps = static_cast<std::uint64_t>(std::llround(run_s / tf));
 
   fh::BusOptions opt;
   opt.rx_ids.assign(std::begin(pr::kPlantRxIds), std::end(pr::kPlantRxIds));
@@ -144,8 +148,19 @@ int plant_bus_main(int argc, char** argv) {
   fh::Bus& bus = *opened.bus;
   fuelpump::rt::RtSetupResult rts{};
   if (cpu >= 0 || priority > 0) rts = fuelpump::rt::setup_process_thread("fuelpump-plant", cpu, priority);
+  const bool keep_rows = !log_file.empty();  // only the log needs them
   std::vector<Row> rows;
-  rows.reserve(steps + 1);
+  if (keep_rows) rows.reserve(steps + 1);
+  std::string diverged;  // PlantStateError text: the run stops, exit 2
+  const auto step_plant = [&](const fp::InverterCommand& c) {
+    try {
+      plant.step(c);
+      return true;
+    } catch (const fp::PlantStateError& e) {
+      diverged = e.what();
+      return false;
+    }
+  };
   fp::InverterCommand held{};  // disabled until the firmware answers
   std::uint64_t late = 0, missed = 0, stale_answers = 0, bad_frames = 0;
   fh::CanFrame frames[32];
@@ -181,13 +196,16 @@ int plant_bus_main(int argc, char** argv) {
       }
       if (k > 0) {
         if (!answered) ++late;
-        plant.step(held);
+        if (!step_plant(held)) {
+          c.stop = true;
+          return;
+        }
       }
       answered = false;
       fh::CanFrame sf{};
       pr::encode(fh::to_sensor_frame(plant.sample(), static_cast<std::uint32_t>(k)), sf);
       bus.send(sf);
-      rows.push_back(row_of(plant));
+      if (keep_rows) rows.push_back(row_of(plant));
       ++k;
       c.stop = k > steps;
     });
@@ -201,7 +219,7 @@ int plant_bus_main(int argc, char** argv) {
       std::fprintf(stderr, "fuelpump-plant: send failed: %s\n", bus.last_error());
       return 1;
     }
-    rows.push_back(row_of(plant));
+    if (keep_rows) rows.push_back(row_of(plant));
     if (k == steps) break;
     bool answered = false;
     const std::int64_t give_up = now_ns() + static_cast<std::int64_t>(answer_timeout_ms * 1e6);
@@ -226,7 +244,12 @@ int plant_bus_main(int argc, char** argv) {
         }
       }
     }
-    plant.step(held);
+    if (!step_plant(held)) break;
+  }
+  if (!diverged.empty()) {
+    std::fprintf(stderr, "fuelpump-plant: %s\n", diverged.c_str());
+    if (!log_file.empty()) write_log(log_file, rows);
+    return kExitBadInput;
   }
   const double wall_s = static_cast<double>(now_ns() - wall_start) * 1e-9;
   std::fprintf(stderr, "fuelpump-plant: %.3f s wall clock, %.0f periods per second (%.2fx the PWM rate)\n", wall_s,

@@ -47,57 +47,70 @@ namespace {
 void require(bool ok, const std::string& what) {
   if (!ok) throw std::invalid_argument("plant parameters: " + what);
 }
-bool positive(double v) { return std::isfinite(v) && v > 0.0; }
-bool non_negative(double v) { return std::isfinite(v) && v >= 0.0; }
+
+// Physical range of a parameter, both ends included: wide enough for any pump of
+// this class (and the tests' extreme cases), narrow enough that the model's
+// arithmetic stays finite (an orifice of 1e-45 m2 would not).
+void in_range(double v, double lo, double hi, const char* key, const char* unit) {
+  if (std::isfinite(v) && v >= lo && v <= hi) return;
+  char buf[200];
+  std::snprintf(buf, sizeof buf, "%s = %.9g is outside its physical range [%.9g, %.9g]%s%s", key, v, lo, hi,
+                *unit ? " " : "", unit);
+  require(false, buf);
+}
+void in_range(int v, int lo, int hi, const char* key) {
+  if (v >= lo && v <= hi) return;
+  require(false, std::string(key) + " = " + std::to_string(v) + " is outside its range [" + std::to_string(lo) +
+                     ", " + std::to_string(hi) + "]");
+}
 }  // namespace
 
 void validate_params(const PlantParams& p) {
   const MotorParams& m = p.motor;
-  require(positive(m.R_ohm), "motor.R_ohm must be > 0");
-  require(positive(m.L_H), "motor.L_H must be > 0");
-  require(positive(m.Lz_H), "motor.Lz_H must be > 0");
-  require(positive(m.psi_Wb), "motor.psi_Wb must be > 0");
-  require(positive(m.J_kg_m2), "motor.J_kg_m2 must be > 0");
-  require(non_negative(m.B_Nm_s), "motor.B_Nm_s must be >= 0");
-  require(m.pole_pairs >= 1, "motor.pole_pairs must be >= 1");
+  in_range(m.R_ohm, 1e-4, 100.0, "motor.R_ohm", "ohm");
+  in_range(m.L_H, 1e-6, 1.0, "motor.L_H", "H");
+  in_range(m.Lz_H, 1e-7, 1.0, "motor.Lz_H", "H");
+  in_range(m.psi_Wb, 1e-4, 10.0, "motor.psi_Wb", "Wb");
+  in_range(m.J_kg_m2, 1e-7, 1e4, "motor.J_kg_m2", "kg m2");  // 1e3: the tests' constant-speed rotor
+  in_range(m.B_Nm_s, 0.0, 10.0, "motor.B_Nm_s", "N m s");
+  in_range(m.pole_pairs, 1, 64, "motor.pole_pairs");
 
   const PumpParams& pu = p.pump;
-  require(pu.teeth >= 3, "pump.teeth must be >= 3");
-  require(positive(pu.module_m), "pump.module_m must be > 0");
-  require(positive(pu.tooth_width_m), "pump.tooth_width_m must be > 0");
-  require(positive(pu.pressure_angle_deg) && pu.pressure_angle_deg < 90.0,
-          "pump.pressure_angle_deg must be in (0, 90)");
-  require(positive(pu.eta1) && pu.eta1 <= 1.0, "pump.eta1 must be in (0, 1]");
-  require(positive(pu.eta2) && pu.eta2 <= 1.0, "pump.eta2 must be in (0, 1]");
+  in_range(pu.teeth, 3, 200, "pump.teeth");
+  in_range(pu.module_m, 1e-4, 0.05, "pump.module_m", "m");
+  in_range(pu.tooth_width_m, 1e-4, 1.0, "pump.tooth_width_m", "m");
+  in_range(pu.centre_distance_m, 1e-3, 2.0, "pump.centre_distance_m", "m");
+  in_range(pu.addendum_radius_m, 1e-3, 2.0, "pump.addendum_radius_m", "m");
+  in_range(pu.pressure_angle_deg, 1.0, 60.0, "pump.pressure_angle_deg", "deg");
+  in_range(pu.eta1, 0.01, 1.0, "pump.eta1", "");
+  in_range(pu.eta2, 0.01, 1.0, "pump.eta2", "");
   const PumpGeometry g = pump_geometry(pu);
-  require(positive(pu.centre_distance_m) && g.Rb_m < g.Rc_m,
-          "pump.centre_distance_m / 2 must exceed the base radius");
-  require(positive(pu.addendum_radius_m) && g.Ra_m > g.Rc_m,
-          "pump.addendum_radius_m must exceed centre_distance_m / 2");
+  require(g.Rb_m < g.Rc_m, "pump.centre_distance_m / 2 must exceed the base radius");
+  require(g.Ra_m > g.Rc_m, "pump.addendum_radius_m must exceed centre_distance_m / 2");
   require(g.displacement_m3_rad > 0.0, "pump geometry gives a non-positive displacement");
 
   const HydraulicParams& h = p.hydraulics;
-  require(positive(h.Cd), "hydraulics.Cd must be > 0");
-  require(positive(h.rho_kg_m3), "hydraulics.rho_kg_m3 must be > 0");
-  require(std::isfinite(h.Pt_Pa), "hydraulics.Pt_Pa must be finite");
-  require(std::isfinite(h.Pi_Pa), "hydraulics.Pi_Pa must be finite");
-  require(positive(h.At_m2), "hydraulics.At_m2 must be > 0");
-  require(positive(h.Ao_m2), "hydraulics.Ao_m2 must be > 0");
-  require(positive(h.orifice_transition_Pa), "hydraulics.orifice_transition_Pa must be > 0");
-  require(non_negative(h.V_outlet_m3), "hydraulics.V_outlet_m3 must be >= 0 (0 = algebraic outlet)");
-  require(positive(h.bulk_modulus_Pa), "hydraulics.bulk_modulus_Pa must be > 0");
+  in_range(h.Cd, 0.01, 1.0, "hydraulics.Cd", "");
+  in_range(h.rho_kg_m3, 100.0, 3000.0, "hydraulics.rho_kg_m3", "kg/m3");
+  in_range(h.Pt_Pa, 0.0, 1e8, "hydraulics.Pt_Pa", "Pa");
+  in_range(h.Pi_Pa, 0.0, 1e8, "hydraulics.Pi_Pa", "Pa");
+  in_range(h.At_m2, 1e-12, 1e-2, "hydraulics.At_m2", "m2");
+  in_range(h.Ao_m2, 1e-9, 1e-2, "hydraulics.Ao_m2", "m2");
+  in_range(h.orifice_transition_Pa, 1.0, 1e7, "hydraulics.orifice_transition_Pa", "Pa");
+  in_range(h.V_outlet_m3, 0.0, 1.0, "hydraulics.V_outlet_m3", "m3 (0 = algebraic outlet)");
+  in_range(h.bulk_modulus_Pa, 1e6, 1e11, "hydraulics.bulk_modulus_Pa", "Pa");
 
-  require(positive(p.flowmeter.tau_s), "flowmeter.tau_s must be > 0");
-  require(positive(p.inverter.vdc_V), "inverter.vdc_V must be > 0");
-  require(positive(p.inverter.f_pwm_Hz), "inverter.f_pwm_Hz must be > 0");
-  require(non_negative(p.inverter.t_dead_s) && p.inverter.t_dead_s * p.inverter.f_pwm_Hz < 0.5,
+  in_range(p.flowmeter.tau_s, 1e-6, 10.0, "flowmeter.tau_s", "s");
+  in_range(p.inverter.vdc_V, 1.0, 5000.0, "inverter.vdc_V", "V");
+  in_range(p.inverter.f_pwm_Hz, 100.0, 1e6, "inverter.f_pwm_Hz", "Hz");
+  in_range(p.inverter.t_dead_s, 0.0, 1e-4, "inverter.t_dead_s", "s");
+  require(p.inverter.t_dead_s * p.inverter.f_pwm_Hz < 0.5,
           "inverter.t_dead_s must be >= 0 and below half a PWM period");
-  require(p.sensors.theta_bits >= 0 && p.sensors.theta_bits <= kMaxThetaBits,
-          "sensors.theta_bits must be in [0, 32]");
-  require(non_negative(p.sensors.current_noise_A), "sensors.current_noise_A must be >= 0");
-  require(non_negative(p.sensors.vdc_noise_V), "sensors.vdc_noise_V must be >= 0");
-  require(non_negative(p.sensors.flow_noise_m3_s), "sensors.flow_noise_m3_s must be >= 0");
-  require(p.integration.substeps_per_pwm >= 1, "integration.substeps_per_pwm must be >= 1");
+  in_range(p.sensors.theta_bits, 0, kMaxThetaBits, "sensors.theta_bits");
+  in_range(p.sensors.current_noise_A, 0.0, 100.0, "sensors.current_noise_A", "A");
+  in_range(p.sensors.vdc_noise_V, 0.0, 100.0, "sensors.vdc_noise_V", "V");
+  in_range(p.sensors.flow_noise_m3_s, 0.0, 1e-2, "sensors.flow_noise_m3_s", "m3/s");
+  in_range(p.integration.substeps_per_pwm, 1, 1000, "integration.substeps_per_pwm");
 
   // RK4 stability of the fastest real modes with the chosen step.
   const double step_s = 1.0 / (p.inverter.f_pwm_Hz * static_cast<double>(p.integration.substeps_per_pwm));

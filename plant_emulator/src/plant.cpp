@@ -3,6 +3,9 @@
 #include "fuelpump/plant/det_math.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <stdexcept>
+#include <string>
 
 namespace fuelpump::plant {
 
@@ -16,8 +19,19 @@ constexpr std::size_t kNoiseFlow = 7;
 
 double sign_of(double v) { return v > 0.0 ? 1.0 : (v < 0.0 ? -1.0 : 0.0); }
 
-// Wrap theta to [0, 2 pi), moving whole turns into revs.
-void wrap_angle(double& theta, std::int64_t& revs) {
+// Wrap theta to [0, 2 pi), moving whole turns into revs. A normal step moves the
+// rotor by far less than a turn: the turn-by-turn loop (whose rounding the recorded
+// traces depend on) does it. Beyond a few turns, whole turns come out in one step,
+// then the loop finishes. False if theta is not finite or is beyond kMaxWrapTurns.
+constexpr double kLoopWrapLimit_rad = 8.0 * kTwoPi;
+bool wrap_angle(double& theta, std::int64_t& revs) {
+  if (!std::isfinite(theta)) return false;
+  if (std::fabs(theta) >= kLoopWrapLimit_rad) {
+    const double turns = std::floor(theta / kTwoPi);
+    if (std::fabs(turns) > kMaxWrapTurns) return false;
+    theta -= turns * kTwoPi;  // exact to a few ulp of theta: the loop below takes the rest
+    revs += static_cast<std::int64_t>(turns);
+  }
   while (theta < 0.0) {
     theta += kTwoPi;
     --revs;
@@ -26,6 +40,13 @@ void wrap_angle(double& theta, std::int64_t& revs) {
     theta -= kTwoPi;
     ++revs;
   }
+  return true;
+}
+
+std::string number_text(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
 }
 }  // namespace
 
@@ -46,8 +67,15 @@ Plant::Plant(const PlantParams& p)
 
 // ------------------------------------------------------------------ resets
 void Plant::reset(const PlantState& s) {
-  state_ = s;
-  wrap_angle(state_.theta_m_rad, state_.revolutions);
+  const double fields[] = {s.id_A, s.iq_A, s.ix_A, s.iy_A, s.theta_m_rad, s.omega_m_rad_s, s.Po_Pa,
+                           s.flowmeter_m3_s, s.t_s};
+  for (double v : fields) {
+    if (!std::isfinite(v)) throw std::invalid_argument("Plant::reset: every state variable must be finite");
+  }
+  PlantState next = s;
+  if (!wrap_angle(next.theta_m_rad, next.revolutions))
+    throw std::invalid_argument("Plant::reset: theta_m_rad = " + number_text(s.theta_m_rad) + " is out of range");
+  state_ = next;
   if (algebraic_outlet_) {
     const double x = pump_.mesh_position_m(state_.theta_m_rad);
     state_.Po_Pa = pump_.algebraic_outlet_pressure_Pa(pump_.theoretical_flow_m3_s(x, state_.omega_m_rad_s));
@@ -56,6 +84,9 @@ void Plant::reset(const PlantState& s) {
 }
 
 void Plant::reset_steady(double flow_m3_s) {
+  if (!std::isfinite(flow_m3_s) || flow_m3_s < 0.0)
+    throw std::invalid_argument("Plant::reset_steady: flow " + number_text(flow_m3_s) +
+                                " m3/s must be finite and >= 0");
   PlantState s;
   s.omega_m_rad_s = pump_.speed_for_flow_rad_s(flow_m3_s);   // Eq.(11)-(12)
   s.Po_Pa = pump_.outlet_pressure_for_flow_Pa(flow_m3_s);     // Eq.(12)
@@ -126,6 +157,8 @@ void Plant::step(const InverterCommand& cmd) {
 }
 
 void Plant::step_dq_voltage(const DqVoltageCommand& cmd) {
+  if (!std::isfinite(cmd.ud_V) || !std::isfinite(cmd.uq_V) || !std::isfinite(cmd.ux_V) || !std::isfinite(cmd.uy_V))
+    throw std::invalid_argument("Plant::step_dq_voltage: voltages must be finite");
   held_.mode = Drive::DqVoltage;
   held_.enabled = true;
   held_.ud_V = cmd.ud_V;
@@ -248,7 +281,10 @@ void Plant::integrate_period() {
     for (std::size_t i = 0; i < kOdeSize; ++i)
       x[i] += h * kRk4Sixth * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     theta += x[kDtheta];
-    wrap_angle(theta, revs);
+    if (!wrap_angle(theta, revs)) diverged();
+  }
+  for (double v : x) {
+    if (!std::isfinite(v)) diverged();
   }
   state_.id_A = x[kId];
   state_.iq_A = x[kIq];
@@ -272,6 +308,14 @@ void Plant::integrate_period() {
   ++counters_.steps;
   state_.t_s = t_reset_s_ + static_cast<double>(counters_.steps) * T_pwm_s_;
   draw_noise();
+}
+
+void Plant::diverged() const {
+  throw PlantStateError("plant state not finite in the PWM period from t = " + number_text(state_.t_s) +
+                        " s (state at its start: id_A = " + number_text(state_.id_A) +
+                        ", iq_A = " + number_text(state_.iq_A) + ", omega_m_rad_s = " +
+                        number_text(state_.omega_m_rad_s) + ", Po_Pa = " + number_text(state_.Po_Pa) +
+                        "): the inputs or parameters drive it beyond any physical range");
 }
 
 void Plant::draw_noise() {

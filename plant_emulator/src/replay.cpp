@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -118,10 +119,14 @@ ReplayResult run_replay(const ReplayOptions& opt) {
       if (result.rows == 0) {
         t_first = t;
         PlantState start;
-        if (opt.start_flow_m3_s) {
-          plant.reset_steady(*opt.start_flow_m3_s);
-        } else {
-          plant.reset_standstill();
+        try {
+          if (opt.start_flow_m3_s) {
+            plant.reset_steady(*opt.start_flow_m3_s);
+          } else {
+            plant.reset_standstill();
+          }
+        } catch (const std::invalid_argument& e) {
+          throw InputError(std::string("start flow: ") + e.what());
         }
         start = plant.state();
         start.t_s = t_first;
@@ -137,13 +142,17 @@ ReplayResult run_replay(const ReplayOptions& opt) {
           bad(opt.in_path, line_no, buf);
         }
       }
-      if (duty_mode) {
-        InverterCommand cmd;
-        cmd.enable = true;
-        for (std::size_t k = 0; k < cmd.duty.size(); ++k) cmd.duty[k] = values[k + 1];
-        plant.step(cmd);
-      } else {
-        plant.step_dq_voltage(DqVoltageCommand{values[1], values[2], values[3], values[4]});
+      try {
+        if (duty_mode) {
+          InverterCommand cmd;
+          cmd.enable = true;
+          for (std::size_t k = 0; k < cmd.duty.size(); ++k) cmd.duty[k] = values[k + 1];
+          plant.step(cmd);
+        } else {
+          plant.step_dq_voltage(DqVoltageCommand{values[1], values[2], values[3], values[4]});
+        }
+      } catch (const PlantStateError& e) {
+        bad(opt.in_path, line_no, e.what());  // this row's inputs drove the state out of range
       }
       write_row(out.get(), plant);
       ++result.rows;

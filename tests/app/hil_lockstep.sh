@@ -14,4 +14,9 @@ grep -q ' 0 late answers, 0 missed deadlines, 0 answers to other frames, 0 bad f
   || { cat "$out/plant.log"; echo "lockstep: the plant saw late or stray answers"; exit 1; }
 grep -q '8001 steps, 8001 sensor frames (0 lost, 0 repeated, 0 bad)' "$out/fw.log" \
   || { cat "$out/fw.log"; echo "lockstep: the firmware missed SensorFrames"; exit 1; }
-echo "$ctrl: run.csv and metrics.json bit-identical to fuelpump-sim ($lines lines), no frame late or lost"
+# bus.log in time order, as candump -l writes it: no time stamp steps back
+# (seconds and microseconds compared as integers: a double would round them)
+back=$(awk -F'[().]' '{ s = $2 + 0; us = $3 + 0 } NR > 1 && (s < ps || (s == ps && us < pus)) { n++ }
+  { ps = s; pus = us } END { print n + 0 }' "$out/bus.log")
+[ "$back" -eq 0 ] || { echo "bus.log: the time stamp steps back $back times"; exit 1; }
+echo "$ctrl: run.csv and metrics.json bit-identical to fuelpump-sim ($lines lines), no frame late or lost, bus.log in time order"

@@ -26,6 +26,16 @@ target_compile_definitions(fuelpump_hal_tests PRIVATE
 add_dependencies(fuelpump_hal_tests fuelpump-candump)
 gtest_discover_tests(fuelpump_hal_tests PROPERTIES LABELS hal)
 
+# The command lines of the rig's programs (hal/cli): bad values are exit 2.
+add_executable(fuelpump_hal_cli_tests test_programs_cli.cpp)
+target_link_libraries(fuelpump_hal_cli_tests PRIVATE fuelpump_hal fuelpump_warnings GTest::gtest_main)
+target_compile_definitions(fuelpump_hal_cli_tests PRIVATE
+  FUELPUMP_FRAME_EXE="$<TARGET_FILE:fuelpump-frame>"
+  FUELPUMP_FW_EXE="$<TARGET_FILE:fuelpump-fw>"
+  FUELPUMP_HIL_REPORT_EXE="$<TARGET_FILE:fuelpump-hil-report>")
+add_dependencies(fuelpump_hal_cli_tests fuelpump-frame fuelpump-fw fuelpump-hil-report)
+gtest_discover_tests(fuelpump_hal_cli_tests PROPERTIES LABELS hal)
+
 # ---- hal/protocol on the Cortex-M4F: compiles warning-free with the target flags, and
 # the objects need nothing from an OS, the heap or the exception runtime.
 find_program(FUELPUMP_ARM_GXX arm-none-eabi-g++)

@@ -132,6 +132,23 @@ TEST(Candump, RejectsMalformedLines) {
   }
 }
 
+// Seconds x 1e9 must fit the int64 nanoseconds: 12 digits used to overflow
+// (undefined behaviour) instead of being an error.
+TEST(Candump, TimeStampRange) {
+  fh::CandumpRecord r;
+  std::string err;
+  for (const char* line : {"(9999999999.000000) vcan0 123#", "(999999999999.999999) vcan0 123#",
+                           "(9223372036.854776) vcan0 123#", "(9223372037.000000) vcan0 123#"}) {
+    EXPECT_FALSE(fh::parse_candump_line(line, &r, &err)) << line;
+    EXPECT_NE(err.find("time stamp"), std::string::npos) << err;
+  }
+  // The largest that fits: INT64_MAX ns rounded down to the microsecond.
+  ASSERT_TRUE(fh::parse_candump_line("(9223372036.854775) vcan0 123#", &r, &err)) << err;
+  EXPECT_EQ(r.stamp_ns, 9223372036854775000LL);
+  ASSERT_TRUE(fh::parse_candump_line("(0.000001) vcan0 123#", &r, &err)) << err;
+  EXPECT_EQ(r.stamp_ns, 1000);
+}
+
 TEST(Candump, WriterCountsLinesAndStampsNow) {
   char* text = nullptr;
   std::size_t size = 0;

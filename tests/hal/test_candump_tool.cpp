@@ -89,3 +89,59 @@ TEST(CandumpTool, ErrorsAndTimeout) {
   EXPECT_EQ(exit_code(::pclose(p)), 0);
   EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
 }
+
+// Bad numbers used to pass: "-n abc" and "-T abc" ran as 0 (exit 0), -T 2147484
+// overflowed the int microsecond timeout (and waited forever), "--id zz" filtered
+// on identifier 0. Each is now exit 2 at once, with the option named.
+TEST(CandumpTool, BadNumbersAreUsageErrors) {
+  for (const char* args : {"-n abc", "-T abc", "-T 2147484", "-T -5", "-n 3.7", "--id zz", "--id 20000000",
+                           "--id 0x"}) {
+    const auto t0 = std::chrono::steady_clock::now();
+    // timeout(1): a hang (as -T 2147484 did) fails the test instead of stalling it.
+    std::FILE* p =
+        ::popen(("timeout 10 " + std::string(FUELPUMP_CANDUMP_EXE) + " udp:127.0.0.1:0 " + args + " 2>&1").c_str(), "r");
+    ASSERT_NE(p, nullptr);
+    std::string all;
+    char line[512];
+    while (std::fgets(line, sizeof line, p) != nullptr) all += line;
+    EXPECT_EQ(exit_code(::pclose(p)), 2) << args << ": " << all;
+    const std::string option = std::string(args).substr(0, std::string(args).find(' '));
+    EXPECT_NE(all.find(option + ":"), std::string::npos) << "names the option: " << all;
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5)) << args;
+  }
+}
+
+TEST(CandumpTool, IdFilterTakesHexWithOrWithout0x) {
+  const std::uint16_t port = free_port();
+  ASSERT_NE(port, 0);
+  const std::string ready = ::testing::TempDir() + "fuelpump_candump_idready_" + std::to_string(::getpid());
+  std::remove(ready.c_str());
+  const std::string cmd = std::string(FUELPUMP_CANDUMP_EXE) + " udp:127.0.0.1:" + std::to_string(port) +
+                          " -n 2 -T 5000 --id 0x1a0 --id 1A1 --ready-file " + ready;
+  std::FILE* p = ::popen(cmd.c_str(), "r");
+  ASSERT_NE(p, nullptr);
+  for (int i = 0; i < 500 && ::access(ready.c_str(), F_OK) != 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ASSERT_EQ(::access(ready.c_str(), F_OK), 0) << "tool did not open its bus";
+  fh::UdpEndpoint ep;
+  ep.peers = {port};
+  std::string err;
+  auto tx = fh::UdpBus::open(ep, {}, &err);
+  ASSERT_NE(tx, nullptr) << err;
+  for (std::uint32_t id : {0x000U, 0x1A0U, 0x0A1U, 0x1A1U}) {
+    fh::CanFrame f{};
+    f.id = id;
+    f.len = 1;
+    ASSERT_TRUE(tx->send(f));
+  }
+  char line[512];
+  for (std::uint32_t id : {0x1A0U, 0x1A1U}) {
+    ASSERT_NE(std::fgets(line, sizeof line, p), nullptr);
+    fh::CandumpRecord r;
+    ASSERT_TRUE(fh::parse_candump_line(line, &r, &err)) << err << ": " << line;
+    EXPECT_EQ(r.frame.id, id) << line;
+  }
+  EXPECT_EQ(exit_code(::pclose(p)), 0);
+  std::remove(ready.c_str());
+}

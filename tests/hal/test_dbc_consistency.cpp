@@ -3,8 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <set>
 #include <string>
+#include <vector>
 
 #include "dbc.hpp"
 #include "fuelpump/protocol/messages.hpp"
@@ -61,6 +63,14 @@ TEST(DbcConsistency, MessageAttributes) {
     ASSERT_EQ(d->attributes.count("VFrameFormat"), 1U) << "frame format stated per message";
     EXPECT_EQ(d->attribute_int("VFrameFormat", -1), m->fd ? 14 : 0);  // StandardCAN_FD / StandardCAN
     EXPECT_EQ(d->attribute_int("FpCycleTimeUs", 0), static_cast<long long>(m->cycle_us));
+    // The standard attribute CAN tools read (integer ms): every whole-ms period,
+    // and none where integer ms cannot state the period (50 us, 0.5 ms).
+    if (m->cycle_us != 0U && m->cycle_us % 1000U == 0U) {
+      ASSERT_EQ(d->attributes.count("GenMsgCycleTime"), 1U) << "cyclic message without GenMsgCycleTime";
+      EXPECT_EQ(d->attribute_int("GenMsgCycleTime", -1), static_cast<long long>(m->cycle_us / 1000U));
+    } else {
+      EXPECT_EQ(d->attributes.count("GenMsgCycleTime"), 0U) << "period " << m->cycle_us << " us is not whole ms";
+    }
     EXPECT_EQ(d->attribute_int("FpE2eDataId", 0), static_cast<long long>(m->e2e_data_id));
     EXPECT_EQ(d->attribute_int("FpE2eMaxDeltaCounter", 0), static_cast<long long>(m->e2e_max_delta));
     EXPECT_EQ(d->attribute_int("FpTimeoutMs", 0), static_cast<long long>(m->timeout_ms));
@@ -167,4 +177,61 @@ TEST(DbcReader, ReportsErrorsWithLineNumbers) {
   EXPECT_NE(error.find("unknown signal"), std::string::npos) << error;
   EXPECT_FALSE(dbc::parse("BO_ 1 M: 8 A\n SG_ S m0 : 0|8@1+ (1,0) [0|1] \"\" A\n", &f, &error));
   EXPECT_NE(error.find("multiplexed"), std::string::npos) << error;
+}
+
+// Numbers the reader used to truncate (static_cast to 32 bits), saturate
+// (strtoull) or overflow (negating the magnitude of INT64_MIN): each is an error
+// naming the line, and the extremes that fit are read exactly.
+TEST(DbcReader, NumbersAreRangeChecked) {
+  const std::string msg = "BU_: A\nBO_ 291 M: 8 A\n SG_ S : 0|8@1+ (1,0) [0|1] \"\" A\n";
+  struct Bad {
+    std::string text;
+    const char* line;
+  };
+  for (const Bad& b : std::vector<Bad>{
+           {"BO_ 4294967587 M: 8 A\n", "line 1"},  // 0x100000123: would be 291
+           {"BO_ 99999999999999999999 M: 8 A\n", "line 1"},
+           {"BO_ 2048 M: 8 A\n", "line 1"},        // neither 11-bit nor flagged 29-bit
+           {"BO_ 3758096384 M: 8 A\n", "line 1"},  // 0xE0000000: 29-bit part too large
+           {"BO_ 1 M: 65 A\n", "line 1"},
+           {"BO_ 1 M: 8 A\n SG_ S : 4294967296|8@1+ (1,0) [0|1] \"\" A\n", "line 2"},
+           {"BO_ 1 M: 8 A\n SG_ S : 0|4294967304@1+ (1,0) [0|1] \"\" A\n", "line 2"},
+           {"BO_ 1 M: 8 A\n SG_ S : 60|8@1+ (1,0) [0|1] \"\" A\n", "line 2"},  // beyond 8 bytes
+           {"BO_ 1 M: 8 A\n SG_ S : 0|0@1+ (1,0) [0|1] \"\" A\n", "line 2"},
+           {"BO_ 1 M: 8 A\n SG_ S : 0|8@2+ (1,0) [0|1] \"\" A\n", "line 2"},
+           {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (1e999,0) [0|1] \"\" A\n", "line 2"},
+           {"BO_ 1 M: 8 A\n SG_ S : 0|8@1+ (0,0) [0|1] \"\" A\n", "line 2"},
+           {msg + "VAL_ 291 S -9223372036854775809 \"x\" ;\n", "line 4"},
+           {msg + "VAL_ 291 S 9223372036854775808 \"x\" ;\n", "line 4"},
+           {msg + "VAL_ 291 S 99999999999999999999 \"x\" ;\n", "line 4"},
+           {msg + "VAL_ 4294967587 S 1 \"x\" ;\n", "line 4"},
+           {msg + "SIG_VALTYPE_ 291 S : 7;\n", "line 4"},
+       }) {
+    dbc::File f;
+    std::string error;
+    EXPECT_FALSE(dbc::parse(b.text, &f, &error)) << b.text;
+    EXPECT_NE(error.find(b.line), std::string::npos) << b.text << " -> " << error;
+  }
+  dbc::File f;
+  std::string error;
+  ASSERT_TRUE(dbc::parse(msg + "VAL_ 291 S -9223372036854775808 \"min\" 9223372036854775807 \"max\" ;\n"
+                               "BO_ 2147483939 X: 64 A\n SG_ T : 504|8@1+ (1,0) [0|1] \"\" A\n",
+                         &f, &error))
+      << error;
+  ASSERT_EQ(f.messages.size(), 2U);
+  const dbc::Signal* s = f.messages[0].signal("S");
+  ASSERT_NE(s, nullptr);
+  ASSERT_EQ(s->values.size(), 2U);
+  EXPECT_EQ(s->values[0].first, std::numeric_limits<long long>::min());
+  EXPECT_EQ(s->values[1].first, std::numeric_limits<long long>::max());
+  EXPECT_EQ(f.messages[1].id, 0x80000123U);
+  EXPECT_EQ(f.messages[1].signals.at(0).start_bit, 504U);
+}
+
+TEST(DbcReader, LoadRefusesWhatIsNotARegularFile) {
+  dbc::File f;
+  std::string error;
+  EXPECT_FALSE(dbc::load("/dev/zero", &f, &error));
+  EXPECT_NE(error.find("not a regular file"), std::string::npos) << error;
+  EXPECT_FALSE(dbc::load(FUELPUMP_PROTOCOL_DIR, &f, &error));
 }

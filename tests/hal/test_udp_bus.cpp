@@ -358,6 +358,46 @@ TEST(UdpBus, MalformedDatagramsAreDroppedAndCounted) {
   EXPECT_EQ(p.b->stats().rx_dropped, 3U);
 }
 
+// Random datagrams (a port scan, another program) are counted per reason, so a
+// program's exit summary can say what arrived besides our frames.
+TEST(UdpBus, DropsAreCountedPerReason) {
+  Pair p;
+  const std::uint8_t junk[10] = {1, 2, 3};
+  inject(p.b->local_port(), junk, sizeof junk);  // short
+  std::uint8_t big[100] = {};
+  inject(p.b->local_port(), big, sizeof big);  // long (truncated)
+  std::uint8_t flags[fh::kUdpDatagramSize] = {};
+  flags[5] = 0x80;  // unknown kind flag
+  inject(p.b->local_port(), flags, sizeof flags);
+  std::uint8_t reserved[fh::kUdpDatagramSize] = {};
+  reserved[7] = 1;
+  inject(p.b->local_port(), reserved, sizeof reserved);
+  std::uint8_t bad_len[fh::kUdpDatagramSize] = {};
+  bad_len[4] = 9;  // classic with 9 bytes
+  inject(p.b->local_port(), bad_len, sizeof bad_len);
+  std::uint8_t padding[fh::kUdpDatagramSize] = {};
+  padding[4] = 1;
+  padding[20] = 0xAA;  // beyond the one data byte
+  inject(p.b->local_port(), padding, sizeof padding);
+  std::uint8_t good[fh::kUdpDatagramSize];
+  fh::to_datagram(numbered(5), good);
+  inject(p.b->local_port(), good, sizeof good);
+  CanFrame got;
+  ASSERT_EQ(p.b->receive(&got, 1, kWaitUs), 1);
+  const fh::BusStats st = p.b->stats();
+  EXPECT_EQ(st.rx_dropped, 6U);
+  EXPECT_EQ(st.dropped(fh::RxDropReason::kWrongSize), 2U);
+  EXPECT_EQ(st.dropped(fh::RxDropReason::kBadFlags), 1U);
+  EXPECT_EQ(st.dropped(fh::RxDropReason::kReservedSet), 1U);
+  EXPECT_EQ(st.dropped(fh::RxDropReason::kMalformedFrame), 1U);
+  EXPECT_EQ(st.dropped(fh::RxDropReason::kPaddingSet), 1U);
+  const std::string line = fh::bus_stats_line(*p.b);
+  EXPECT_NE(line.find("dropped 6 (wrong_size 2 bad_flags 1 reserved_set 1 malformed_frame 1 padding_set 1)"),
+            std::string::npos)
+      << line;
+  EXPECT_NE(line.find("rx 1 frames"), std::string::npos) << line;
+}
+
 TEST(UdpBus, BatchesAndTimeouts) {
   Pair p;
   for (std::uint32_t i = 0; i < 10; ++i) ASSERT_TRUE(p.a->send(numbered(i)));

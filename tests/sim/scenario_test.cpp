@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 #include <unistd.h>
+#include <vector>
 
 namespace fs = std::filesystem;
 using fuelpump::sim::load_scenario;
@@ -384,6 +385,21 @@ const Bad kBad[] = {
     {"csv_negative_flow", HEAD CSVCMD, "t_s,flow_lpm\n0,10\n0.1,-5\n", true, 3, "-5", "must not be negative"},
     {"csv_negative_time", HEAD CSVCMD, "t_s,flow_lpm\n-0.1,10\n", true, 2, nullptr, "must not be negative"},
     {"csv_nan_flow", HEAD CSVCMD, "t_s,flow_lpm\n0,nan\n", true, 2, "nan", "must be finite"},
+    // physical ranges: flows within the FuelCommand FlowDemand range, run length, plant errors
+    {"start_flow_above_protocol", "name = \"t\"\nduration_s = 0.4\n[start]\nflow_lpm = 1e5\n[command]\n" SEG, nullptr, false, 4, "1e5", "FlowDemand range"},
+    {"start_flow_1000", "name = \"t\"\nduration_s = 0.4\n[start]\nflow_lpm = 1000.0\n[command]\n" SEG, nullptr, false, 4, "1000", "FlowDemand range"},
+    {"step_flow_above_protocol", HEAD "segments = [ { at_s = 0.05, step_to_lpm = 100.5 } ]\n", nullptr, false, 6, "", "FlowDemand range"},
+    {"ramp_flow_above_protocol", HEAD "segments = [ { from_s = 0.05, to_s = 0.1, ramp_to_lpm = 1e5 } ]\n", nullptr, false, 6, "", "FlowDemand range"},
+    {"metrics_flow_above_protocol", HEAD CSVCMD "step_from_lpm = 200\n", "t_s,flow_lpm\n0,10\n", false, 10, "200", "FlowDemand range"},
+    {"csv_flow_above_protocol", HEAD CSVCMD, "t_s,flow_lpm\n0,10\n0.1,150\n", true, 3, "150", "FlowDemand range"},
+    {"duration_1e6", "name = \"t\"\nduration_s = 1e6\n[start]\nflow_lpm = 10.0\n[command]\nsegments = []\n", nullptr, false, 2, "1e6", "must be in [0.001, 60]"},
+    {"duration_1000", "name = \"t\"\nduration_s = 1000.0\n[start]\nflow_lpm = 10.0\n[command]\nsegments = []\n", nullptr, false, 2, "1000", "must be in [0.001, 60]"},
+    {"duration_1e_9", "name = \"t\"\nduration_s = 1e-9\n[start]\nflow_lpm = 10.0\n[command]\nsegments = []\n", nullptr, false, 2, "1e-9", "must be in [0.001, 60]"},
+    {"plant_error_almost_minus_one", HEAD SEG "[plant_errors]\nJ_rel = -0.99999999\n", nullptr, false, 8, "-0.99999999", "within [-0.9, 9]"},
+    {"plant_error_huge", HEAD SEG "[plant_errors]\nR_rel = 1e30\n", nullptr, false, 8, "1e30", "within [-0.9, 9]"},
+    {"plant_psi_abs_huge", HEAD SEG "[plant_errors]\npsi_abs_Wb = -0.05\n", nullptr, false, 8, "-0.05", "must be in [-0.045, 0.45]"},
+    {"csv_is_a_device", HEAD "csv = \"/dev/zero\"\n", nullptr, false, 6, "\"/dev/zero\"", "is not a regular file"},
+    {"csv_is_a_folder", HEAD "csv = \".\"\n", nullptr, false, 6, "\".\"", "is not a regular file"},
 };
 
 #undef HEAD
@@ -456,4 +472,78 @@ TEST(ScenarioRejectFile, ErrorIsARuntimeError) {
   TempDir dir;
   const std::string p = dir.write("s.toml", "name = 1\n");
   EXPECT_THROW(load_scenario(p), std::runtime_error);
+}
+
+TEST(ScenarioRejectFile, ScenarioThatIsADeviceIsRejectedWithoutReading) {
+  try {
+    load_scenario("/dev/zero");  // read to the end, this never ends
+    FAIL() << "no error";
+  } catch (const ScenarioError& e) {
+    EXPECT_EQ(e.line(), 1u);
+    EXPECT_NE(e.message().find("is not a regular file"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ScenarioLimits, MaxFlowIsTheProtocolsFlowDemandRange) {
+  // A shipped case at the limit loads; one step above it does not (kBad above).
+  TempDir dir;
+  const double max_lpm = fuelpump::sim::max_flow_lpm();
+  EXPECT_GT(max_lpm, 56.0);  // the rated flow fits
+  std::ostringstream toml;
+  toml.precision(17);
+  toml << "name = \"t\"\nduration_s = 0.01\n[start]\nflow_lpm = " << max_lpm << "\n[command]\nsegments = []\n";
+  EXPECT_NO_THROW(load_scenario(dir.write("s.toml", toml.str())));
+}
+
+// toml++ 3.3.0 (Debian) asserts or reaches TOML_UNREACHABLE on some malformed
+// UTF-8 (upstream issue 190); in this build every such input is a clean ScenarioError.
+TEST(ScenarioUtf8, MalformedUtf8IsACleanError) {
+  const std::string bad_sequences[] = {
+      "\xC3",              // truncated 2-byte sequence
+      "\xE2\x82",          // truncated 3-byte sequence
+      "\xF0\x9F\x98",      // truncated 4-byte sequence
+      "\x80",              // lone continuation byte
+      "\xBF\xBF",          // continuation bytes only
+      "\xC0\xAF",          // overlong '/'
+      "\xE0\x80\xAF",      // overlong '/', 3 bytes
+      "\xF0\x80\x80\xAF",  // overlong '/', 4 bytes
+      "\xED\xA0\x80",      // UTF-16 surrogate
+      "\xF4\x90\x80\x80",  // above U+10FFFF
+      "\xFE", "\xFF",       // never in UTF-8
+      "\xC3\x28",          // lead byte followed by ASCII
+  };
+  const auto places = [](const std::string& b) {
+    return std::vector<std::string>{
+        "name = \"t\"\nduration_s = 0.4\n[start]\nflow_lpm = 10.0\n[command]\nsegments = []\n" + b + "x = 1\n",  // key
+        "na" + b + "me = \"t\"\n",                                                                        // in a bare key
+        "\"k" + b + "\" = 1\n",                                                                            // quoted key
+        "name = \"t" + b + "\"\nduration_s = 0.4\n",                                                        // basic string
+        "name = 't" + b + "'\nduration_s = 0.4\n",                                                          // literal string
+        "name = \"\"\"t" + b + "\"\"\"\n",                                                                // multi-line string
+        "# comment " + b + "\nname = \"t\"\n",                                                             // comment
+        "name = \"t\" # " + b + "\n",                                                                       // trailing comment
+        "name = \"t\"\nduration_s = 0.4 # " + b,                                                           // comment at EOF
+        b,                                                                                                 // alone
+        "[start" + b + "]\n",                                                                              // table header
+        "name = \"t\\u" + b + "\"\n",                                                                       // in an escape
+    };
+  };
+  TempDir dir;
+  int n = 0;
+  for (const std::string& b : bad_sequences) {
+    for (const std::string& text : places(b)) {
+      const std::string path = dir.write("u" + std::to_string(n++) + ".toml", text);
+      try {
+        load_scenario(path);
+        ADD_FAILURE() << "accepted malformed UTF-8: " << ::testing::PrintToString(text);
+      } catch (const ScenarioError& e) {
+        EXPECT_EQ(e.file(), path);
+        EXPECT_GE(e.line(), 1u);
+        EXPECT_GE(e.column(), 1u);
+      } catch (const std::exception& e) {
+        ADD_FAILURE() << "not a ScenarioError: " << e.what() << " for " << ::testing::PrintToString(text);
+      }
+    }
+  }
+  EXPECT_GT(n, 100);
 }

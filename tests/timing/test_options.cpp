@@ -1,8 +1,10 @@
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <string>
 #include <vector>
 
+#include "fuelpump/cli/cli.hpp"
 #include "fuelpump/rt/options.hpp"
 
 namespace rt = fuelpump::rt;
@@ -70,4 +72,44 @@ TEST(LoopOptions, RejectsBadValues) {
     EXPECT_FALSE(parse(args, o, rest, err)) << args[0];
     EXPECT_FALSE(err.empty());
   }
+}
+
+// Numbers that used to slip through: a saturated integer (strtoll gave
+// LLONG_MAX, and the loop slept forever), a time too large for the driver's
+// int64 ns (llround overflowed to a negative margin), NaN and trailing garbage.
+TEST(LoopOptions, RejectsNumbersOutOfRangeOrNotNumbers) {
+  for (const std::vector<const char*>& args : std::vector<std::vector<const char*>>{
+           {"--timer-slack-ns", "99999999999999999999"}, {"--timer-slack-ns", "-1"},
+           {"--timer-slack-ns", "1e3"}, {"--hybrid-spin-us", "1e300"}, {"--deadline-threshold-us", "1e300"},
+           {"--slow-budget-us", "nan"}, {"--rate-hz", "1e-300"}, {"--rate-hz", "inf"}, {"--duration", "1e300"},
+           {"--prefault-kib", "-1"}, {"--priority", "3.7"}, {"--cpu", "1abc"}, {"--cpu", "4096"}}) {
+    rt::LoopOptions o;
+    std::vector<std::string> rest;
+    std::string err;
+    EXPECT_FALSE(parse(args, o, rest, err)) << args[0] << " " << args[1];
+    EXPECT_NE(err.find(args[0]), std::string::npos) << "error names the option: " << err;
+  }
+}
+
+TEST(LoopOptions, AddsToAProgramsParser) {
+  CLI::App app{"test", "prog"};
+  rt::LoopOptions o;
+  std::string mine;
+  app.add_option("--mine", mine);
+  rt::add_loop_options(app, o);
+  const char* argv[] = {"prog", "--mine", "x", "--timer-slack-ns", "1000", "--cpu", "none", "--no-dma-latency"};
+  EXPECT_EQ(fuelpump::cli::parse(app, 8, argv), -1);
+  EXPECT_EQ(mine, "x");
+  EXPECT_EQ(o.timer_slack_ns, 1000);
+  EXPECT_EQ(o.cpu, -1);
+  EXPECT_FALSE(o.dma_latency_zero);
+  EXPECT_TRUE(rt::loop_options_error(o).empty());
+}
+
+TEST(StrictNumbers, IntegerThatDoesNotFitIsAnError) {
+  long long n = 0;
+  EXPECT_FALSE(rt::parse_int("99999999999999999999", n));
+  EXPECT_FALSE(rt::parse_int("-99999999999999999999", n));
+  EXPECT_TRUE(rt::parse_int("-9223372036854775808", n));
+  EXPECT_EQ(n, std::numeric_limits<long long>::min());
 }

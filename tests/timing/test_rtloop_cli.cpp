@@ -51,3 +51,12 @@ TEST(RtloopCli, BadArgumentsExitWith2) {
   EXPECT_EQ(run("--rate-hz 0").status, 2);
   EXPECT_EQ(run("--frobnicate").status, 2);
 }
+
+// Values that used to hang (a saturated timer slack) or be misreported (a spin
+// margin that overflowed to a negative time): exit 2 at once.
+TEST(RtloopCli, NumbersOutOfRangeExitWith2) {
+  EXPECT_EQ(run("--duration 0.2 --cpu none --unprivileged --timer-slack-ns 99999999999999999999").status, 2);
+  EXPECT_EQ(run("--duration 0.2 --cpu none --unprivileged --hybrid-spin-us 1e300").status, 2);
+  EXPECT_EQ(run("--duration 0.2 --cpu none --unprivileged --priority 3.7").status, 2);
+  EXPECT_EQ(run("--help").status, 0);
+}

@@ -3,7 +3,8 @@
 # one VM at a time.  The first run fetches Debian's kernel package (about 70 MB) into
 # build/vcan-vm-cache (or $FUELPUMP_VCAN_CACHE); later runs boot from the cache.
 # FUELPUMP_VCAN_NATIVE=1 runs them on the host's own vcan0 instead (see
-# tools/vcan_vm/README.md).
+# tools/vcan_vm/README.md). KVM or TCG: a probe boot decides once per machine boot
+# (cached in the cache's accel/); FUELPUMP_VCAN_ACCEL=tcg|kvm overrides it.
 
 option(FUELPUMP_VCAN_TESTS "Register the vcan (QEMU SocketCAN) tests" ON)
 if(NOT FUELPUMP_VCAN_TESTS)
@@ -37,8 +38,11 @@ add_test(NAME vcan.candump_interop
           --file ${CMAKE_CURRENT_SOURCE_DIR}/interop.sh -- interop.sh)
 add_test(NAME vcan.runner_errors
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/runner_errors.sh ${FUELPUMP_VCAN_VM})
+# KVM only when a probe guest reached /init under it; else TCG (and said).
+add_test(NAME vcan.accel_probe
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/accel_probe.sh ${FUELPUMP_VCAN_VM})
 
-set(vcan_tests vcan.vm_check vcan.socketcan_selftest vcan.candump_interop vcan.runner_errors)
+set(vcan_tests vcan.vm_check vcan.socketcan_selftest vcan.candump_interop vcan.runner_errors vcan.accel_probe)
 set_tests_properties(vcan.vm_prepare ${vcan_tests} PROPERTIES
   LABELS vcan
   TIMEOUT 300

@@ -8,10 +8,15 @@
 // Lockstep: driven by the plant's SensorFrames (simulated time). On frame 0 it
 // sends DriveControl (enable, controller, lockstep) and the first FuelCommand;
 // on every frame that ends a slow-loop period (k % 10 == 9) the FuelCommand
-// for t_k + l_y; DriveControl again every 200 frames (10 ms). Real time: the
-// same schedule on the wall clock (FuelCommand every 0.5 ms, DriveControl
-// every 10 ms) for --duration-s (default the scenario's). It ends then, after
-// the last SensorFrame of the scenario in lockstep, or on SIGTERM.
+// for t_k + l_y; DriveControl again every 200 frames (10 ms). It ends after the
+// SensorFrame of --duration-s (default the scenario's), or on SIGTERM.
+// Real time: the same schedule on the wall clock (FuelCommand every 0.5 ms,
+// DriveControl every 10 ms). The schedule's clock starts at the plant's first
+// SensorFrame (until then it sends the demand of t = 0, so the firmware is
+// ready when the plant starts), and it ends --duration-s (default the
+// scenario's + 50 ms) after that, or on SIGTERM.
+// A demand the FuelCommand cannot carry (flow outside the DBC's FlowDemand range)
+// stops it with exit status 4: the codec would clamp it silently on the bus.
 #include <csignal>
 #include <cmath>
 #include <cstdio>
@@ -20,11 +25,11 @@
 #include <string>
 
 #include "fcc_link.hpp"
+#include "fuelpump/cli/cli.hpp"
 #include "fuelpump/hal/bus_factory.hpp"
 #include "fuelpump/protocol/codec.hpp"
 #include "fuelpump/protocol/e2e.hpp"
 #include "fuelpump/rt/clock.hpp"
-#include "fuelpump/rt/options.hpp"
 #include "scenario.hpp"
 
 namespace {
@@ -38,13 +43,7 @@ void on_signal(int) { g_stop = 1; }
 
 std::int64_t now_ns() { return fuelpump::rt::monotonic_ns(); }
 
-int bad(const std::string& why) {
-  std::fprintf(stderr,
-               "fuelpump-fadec: %s\nusage: fuelpump-fadec --bus BUS (--case ID | --scenario FILE) "
-               "[--controller pi|smc|pasmc] [--preview-ms X] [--mode lockstep|realtime] [--duration-s S]\n",
-               why.c_str());
-  return 2;
-}
+constexpr int kExitBadSchedule = 4;  // a demand the FuelCommand cannot carry
 
 constexpr std::uint32_t kPwmPerSlow = 10;       // the firmware's default schedule (2 kHz / 20 kHz)
 constexpr std::uint32_t kFramesPerControl = 200;  // 10 ms at 20 kHz
@@ -57,28 +56,28 @@ int main(int argc, char** argv) {
   std::string bus_spec, case_id, scenario_file, controller = "pasmc", mode = "lockstep";
   double preview_ms = 2.0;
   double duration_s = -1.0;  // default: the scenario's
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (i + 1 >= argc) return bad(a + " needs a value");
-    const std::string v = argv[++i];
-    if (a == "--bus") bus_spec = v;
-    else if (a == "--case") case_id = v;
-    else if (a == "--scenario") scenario_file = v;
-    else if (a == "--controller") controller = v;
-    else if (a == "--preview-ms") { if (!fuelpump::rt::parse_double(v, preview_ms)) return bad(a + ": '" + v + "' is not a number"); }
-    else if (a == "--mode") mode = v;
-    else if (a == "--duration-s") { if (!fuelpump::rt::parse_double(v, duration_s) || !(duration_s > 0.0)) return bad(a + ": '" + v + "' is not a positive number"); }
-    else return bad("unknown argument '" + a + "'");
+  CLI::App app{"The engine controller (FCC) on the HIL bus: fuel schedule, controller, enable", "fuelpump-fadec"};
+  app.add_option("--bus", bus_spec, "bus: socketcan:IFACE or udp:HOST:PORT:PEER[,PEER]")->required();
+  auto* case_opt = app.add_option("--case", case_id, "paper case (1, 2.1, 2.2, 3)");
+  auto* scen_opt = app.add_option("--scenario", scenario_file, "scenario file (TOML)")->excludes(case_opt);
+  case_opt->excludes(scen_opt);
+  app.add_option("--controller", controller, "controller")->check(CLI::IsMember({"pi", "smc", "pasmc"}));
+  // The FuelCommand's horizon field carries 0-100 ms.
+  app.add_option("--preview-ms", preview_ms, "preview horizon l_y in ms (whole 0.5 ms periods)")
+      ->check(fuelpump::cli::finite_range(0.0, 100.0));
+  app.add_option("--mode", mode, "lockstep or realtime")->check(CLI::IsMember({"lockstep", "realtime"}));
+  app.add_option("--duration-s", duration_s, "run length in s (default: the scenario's)")
+      ->check(fuelpump::cli::finite_range(0.0, 1e6))
+      ->check(CLI::PositiveNumber);
+  if (const int rc = fuelpump::cli::parse(app, argc, argv); rc >= 0) return rc;
+  if (case_id.empty() == scenario_file.empty()) {
+    std::fprintf(stderr, "fuelpump-fadec: give exactly one of --case and --scenario\n");
+    return 2;
   }
-  if (bus_spec.empty()) return bad("--bus is required");
-  if (case_id.empty() == scenario_file.empty()) return bad("give exactly one of --case and --scenario");
   pr::Controller ctrl{};
   if (controller == "pi") ctrl = pr::Controller::kPi;
   else if (controller == "smc") ctrl = pr::Controller::kSmc;
-  else if (controller == "pasmc") ctrl = pr::Controller::kPasmc;
-  else return bad("--controller is pi, smc or pasmc");
-  if (mode != "lockstep" && mode != "realtime") return bad("--mode is lockstep or realtime");
-  if (!(preview_ms >= 0.0)) return bad("--preview-ms must be >= 0");
+  else ctrl = pr::Controller::kPasmc;
 
   fs::Scenario sc;
   try {
@@ -105,9 +104,20 @@ int main(int argc, char** argv) {
   std::uint8_t fuel_counter = 0;
   std::uint8_t control_counter = 0;
   std::uint64_t sent_fuel = 0, telemetry = 0, faults_seen = 0;
+  bool unsendable = false;  // a command the codec would have clamped: stop, never send it
   auto send_fuel = [&](double t_s) {
+    const double flow_m3_s = sc.flow_command_m3_s(t_s + horizon_s);
     fh::CanFrame f{};
-    pr::encode(fuelpump::hil::fuel_command_for(sc.flow_command_m3_s(t_s + horizon_s), horizon_s), fuel_counter, f);
+    if (!fuelpump::hil::encode_fuel_command(flow_m3_s, horizon_s, fuel_counter, f)) {
+      std::fprintf(stderr,
+                   "fuelpump-fadec: the demand at t = %.6f s (horizon %.1f ms) is %.3f L/min, outside the "
+                   "FuelCommand's range %g-%g L/min: stopping rather than sending a clamped command\n",
+                   t_s, horizon_s * 1e3, flow_m3_s / fuelpump::app::kM3sPerLpm, fuelpump::hil::flow_min_lpm(),
+                   fuelpump::hil::flow_max_lpm());
+      unsendable = true;
+      g_stop = 1;
+      return;
+    }
     fuel_counter = pr::next_alive_counter(fuel_counter);
     bus.send(f);
     ++sent_fuel;
@@ -118,37 +128,54 @@ int main(int argc, char** argv) {
     c.controller = ctrl;
     c.lockstep = lockstep;
     fh::CanFrame f{};
-    pr::encode(c, control_counter, f);
+    if (!pr::encode(c, control_counter, f)) {
+      std::fprintf(stderr, "fuelpump-fadec: DriveControl does not encode\n");
+      unsendable = true;
+      g_stop = 1;
+      return;
+    }
     control_counter = pr::next_alive_counter(control_counter);
     bus.send(f);
   };
 
   const bool lockstep = mode == "lockstep";
-  const double run_s = duration_s > 0.0 ? duration_s : sc.duration_s + 0.05;  // real time: wall-clock run length
-  const std::uint64_t frames_total = static_cast<std::uint64_t>(std::llround(sc.duration_s / kPwmPeriod_s));
+  const double run_s = duration_s > 0.0 ? duration_s : sc.duration_s;
+  // lockstep: the last SensorFrame of the run
+  const std::uint64_t frames_total = static_cast<std::uint64_t>(std::llround(run_s / kPwmPeriod_s));
+  const double realtime_s = duration_s > 0.0 ? duration_s : sc.duration_s + 0.05;  // after the first SensorFrame
   fh::CanFrame frames[32];
-  const std::int64_t start = now_ns();
+  std::int64_t start = now_ns();  // real time: reset at the plant's first SensorFrame
   std::int64_t next_fuel = start, next_control = start;
   bool started = false;
   while (g_stop == 0) {
     int timeout_us = 1000;
     if (!lockstep) {
       const std::int64_t now = now_ns();
+      // before the plant starts, hold the schedule at t = 0
+      const double t_s = started ? static_cast<double>(now - start) * 1e-9 : 0.0;
+      if (started && t_s > realtime_s) break;
       if (now >= next_control) {
         send_control(false);
         next_control += 10000000;
       }
       if (now >= next_fuel) {
-        send_fuel(static_cast<double>(now - start) * 1e-9);
+        send_fuel(t_s);
         next_fuel += 500000;
       }
-      if (static_cast<double>(now - start) * 1e-9 > run_s) break;
+      if (g_stop != 0) break;
       timeout_us = static_cast<int>(std::max<std::int64_t>(0, (next_fuel - now_ns()) / 1000));
     }
     const int n = bus.receive(frames, 32, timeout_us);
     for (int i = 0; i < n; ++i) {
       if (frames[i].id == pr::kIdSensorFrame) {
-        if (!lockstep) continue;
+        if (!lockstep) {
+          if (!started) {
+            started = true;
+            start = now_ns();
+            next_fuel = start;  // the schedule's t = 0 goes out now
+          }
+          continue;
+        }
         pr::SensorFrame s{};
         if (pr::decode(frames[i], s) != pr::RxStatus::kOk) continue;
         const std::uint32_t k = s.frame_counter;
@@ -164,6 +191,7 @@ int main(int argc, char** argv) {
         }
         if (k % kPwmPerSlow == kPwmPerSlow - 1U) send_fuel(t_s);
         if (k >= frames_total) g_stop = 1;
+        if (unsendable) break;
       } else if (frames[i].id == pr::kIdTelemetryStatus) {
         pr::TelemetryStatus st{};
         if (pr::decode(frames[i], st) == pr::RxStatus::kOk) {
@@ -178,5 +206,5 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "fuelpump-fadec: %s, %llu FuelCommands sent, %llu telemetry frames, %llu with faults\n",
                mode.c_str(), static_cast<unsigned long long>(sent_fuel), static_cast<unsigned long long>(telemetry),
                static_cast<unsigned long long>(faults_seen));
-  return 0;
+  return unsendable ? kExitBadSchedule : 0;
 }

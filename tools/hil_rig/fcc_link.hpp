@@ -17,6 +17,16 @@ inline protocol::FuelCommand fuel_command_for(double flow_m3_s, double horizon_s
   return c;
 }
 
+// The FuelCommand frame for a demanded flow. false when the codec had to clamp
+// a value into its DBC range (the flow outside [flow_min_lpm(), flow_max_lpm()],
+// NaN, or the horizon outside its range): such a frame must not be sent, since
+// the firmware would run a demand nobody asked for.
+inline bool encode_fuel_command(double flow_m3_s, double horizon_s, std::uint8_t alive_counter, hal::CanFrame& out) {
+  return protocol::encode(fuel_command_for(flow_m3_s, horizon_s), alive_counter, out);
+}
+inline double flow_min_lpm() { return protocol::kFuelCommandSignals[protocol::sig::kFuelFlowDemand].min; }
+inline double flow_max_lpm() { return protocol::kFuelCommandSignals[protocol::sig::kFuelFlowDemand].max; }
+
 // What the firmware gets for a demanded flow: encoded, decoded, converted.
 inline float flow_seen_by_firmware_m3_s(double flow_m3_s, double horizon_s) {
   hal::CanFrame f{};

@@ -11,6 +11,8 @@
 // (exit 3 otherwise). Real time: row k takes the newest firmware step at or
 // before k (the duties the plant held), and the rows without a fresh step are
 // counted in the JSON as "stale_rows".
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -20,7 +22,7 @@
 #include <vector>
 
 #include "closed_loop.hpp"
-#include "fuelpump/rt/options.hpp"
+#include "fuelpump/cli/cli.hpp"
 
 namespace fs = fuelpump::sim;
 
@@ -32,8 +34,10 @@ bool split_doubles(const std::string& line, std::vector<double>& out) {
   std::string cell;
   while (std::getline(ss, cell, ',')) {
     char* end = nullptr;
-    out.push_back(std::strtod(cell.c_str(), &end));
-    if (end == cell.c_str()) return false;
+    const double v = std::strtod(cell.c_str(), &end);
+    // The whole cell is the number ("1abc" is not 1), and a finite one.
+    if (cell.empty() || *end != '\0' || !std::isfinite(v)) return false;
+    out.push_back(v);
   }
   return true;
 }
@@ -64,37 +68,40 @@ bool read_numbers(const std::string& path, const std::string& header, std::size_
   return true;
 }
 
-int bad(const std::string& why) {
-  std::fprintf(stderr,
-               "fuelpump-hil-report: %s\nusage: fuelpump-hil-report (--case ID | --scenario FILE) --controller C "
-               "[--preview-ms X]\n         --plant-log FILE --fw-log FILE [--csv OUT] [--json-out OUT] "
-               "[--mode lockstep|realtime]\n",
-               why.c_str());
-  return 2;
-}
+// Each log holds one row per PWM period (about 150 bytes): 1 GiB is over an hour
+// at 20 kHz, and what the report reads into memory at most.
+constexpr std::uintmax_t kMaxLogBytes = std::uintmax_t{1} << 30;
+constexpr std::uintmax_t kMaxScenarioBytes = std::uintmax_t{1} << 20;
 
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string case_id, scenario_file, controller = "pasmc", plant_log, fw_log, csv_out, json_out, mode = "lockstep";
   double preview_ms = 2.0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (i + 1 >= argc) return bad(a + " needs a value");
-    const std::string v = argv[++i];
-    if (a == "--case") case_id = v;
-    else if (a == "--scenario") scenario_file = v;
-    else if (a == "--controller") controller = v;
-    else if (a == "--preview-ms") { if (!fuelpump::rt::parse_double(v, preview_ms) || preview_ms < 0.0) return bad(a + ": '" + v + "' is not a number >= 0"); }
-    else if (a == "--plant-log") plant_log = v;
-    else if (a == "--fw-log") fw_log = v;
-    else if (a == "--csv") csv_out = v;
-    else if (a == "--json-out") json_out = v;
-    else if (a == "--mode") mode = v;
-    else return bad("unknown argument '" + a + "'");
+  namespace cli = fuelpump::cli;
+  CLI::App app{"Turns the two logs of a HIL run into the trace CSV and metrics JSON of fuelpump-sim.",
+               "fuelpump-hil-report"};
+  CLI::Option* case_opt =
+      app.add_option("--case", case_id, "paper case")->check(CLI::IsMember({"1", "2.1", "2.2", "3"}));
+  app.add_option("--scenario", scenario_file, "scenario file (TOML)")
+      ->check(cli::input_file(kMaxScenarioBytes))
+      ->excludes(case_opt);
+  app.add_option("--controller", controller, "pi, smc or pasmc (default pasmc)")
+      ->check(CLI::IsMember({"pi", "smc", "pasmc"}));
+  // The FuelCommand horizon signal carries 0..100 ms.
+  app.add_option("--preview-ms", preview_ms, "preview horizon l_y in ms (default 2)")
+      ->check(cli::finite_range(0.0, 100.0));
+  app.add_option("--plant-log", plant_log, "fuelpump-plant --log output")->required()->check(cli::input_file(kMaxLogBytes));
+  app.add_option("--fw-log", fw_log, "fuelpump-fw --step-log output")->required()->check(cli::input_file(kMaxLogBytes));
+  app.add_option("--csv", csv_out, "write the trace CSV");
+  app.add_option("--json-out", json_out, "write the metrics JSON (also printed on stdout)");
+  app.add_option("--mode", mode, "lockstep or realtime (default lockstep)")
+      ->check(CLI::IsMember({"lockstep", "realtime"}));
+  if (const int rc = cli::parse(app, argc, argv); rc >= 0) return rc;
+  if (case_id.empty() == scenario_file.empty()) {
+    std::fprintf(stderr, "fuelpump-hil-report: give exactly one of --case and --scenario\n");
+    return 2;
   }
-  if (case_id.empty() == scenario_file.empty()) return bad("give exactly one of --case and --scenario");
-  if (plant_log.empty() || fw_log.empty()) return bad("--plant-log and --fw-log are required");
   try {
     const fs::Scenario sc = fs::load_scenario(case_id.empty() ? scenario_file : fs::scenario_path_for_case(case_id));
     fs::RunOptions opt;

@@ -4,7 +4,8 @@ find_package(tomlplusplus REQUIRED)
 
 add_library(fuelpump_scenario STATIC scenario.cpp)
 target_include_directories(fuelpump_scenario PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fuelpump_scenario PRIVATE fuelpump_warnings tomlplusplus::tomlplusplus)
+# The FuelCommand frame's flow range (hal/protocol messages.hpp) bounds every scenario flow.
+target_link_libraries(fuelpump_scenario PRIVATE fuelpump_warnings tomlplusplus::tomlplusplus fuelpump_protocol)
 target_compile_features(fuelpump_scenario PUBLIC cxx_std_17)
 # Default folder of the shipped scenarios for host builds; FUELPUMP_SCENARIO_DIR
 # in the environment overrides it at run time.
@@ -25,4 +26,4 @@ target_link_libraries(fuelpump_closed_loop
   PRIVATE fuelpump_app fuelpump_hal fuelpump_warnings)
 
 add_executable(fuelpump-sim main.cpp)
-target_link_libraries(fuelpump-sim PRIVATE fuelpump_closed_loop fuelpump_warnings)
+target_link_libraries(fuelpump-sim PRIVATE fuelpump_closed_loop fuelpump_cli fuelpump_warnings)

@@ -1,12 +1,15 @@
 #include "closed_loop.hpp"
 
 #include "fcc_link.hpp"
+#include "fuelpump/app/firmware_app.hpp"
 #include "plant_errors.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <ostream>
 #include <stdexcept>
+#include <string>
 
 namespace fuelpump::sim {
 
@@ -30,21 +33,34 @@ core::SensorInputs<Scalar> to_firmware(const plant::SensorSample& s) {
   return in;
 }
 
-std::optional<double> moving_average_overshoot_pct(const std::vector<TraceRow>& rows, const StepSpec& st,
+std::optional<double> moving_average_overshoot_pct(const std::vector<double>& t_s,
+                                                   const std::vector<double>& flowmeter_m3_s, const StepSpec& st,
                                                    double window_s, double period_s) {
   const auto n = static_cast<std::size_t>(std::max(1L, std::lround(window_s / period_s)));
   const double dir = st.to_m3_s > st.from_m3_s ? 1.0 : -1.0;
   const double size = std::fabs(st.to_m3_s - st.from_m3_s);
   double sum = 0.0;
   double worst = 0.0;
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    sum += rows[i].flowmeter_m3_s;
-    if (i >= n) sum -= rows[i - n].flowmeter_m3_s;
-    if (i + 1 < n || rows[i].t_s < st.at_s || rows[i].t_s > st.until_s) continue;
+  for (std::size_t i = 0; i < t_s.size(); ++i) {
+    sum += flowmeter_m3_s[i];
+    if (i >= n) sum -= flowmeter_m3_s[i - n];
+    if (i + 1 < n || t_s[i] < st.at_s || t_s[i] > st.until_s) continue;
     const double avg = sum / static_cast<double>(n);
     worst = std::fmax(worst, dir * (avg - st.to_m3_s) / size * 100.0);
   }
   return worst;
+}
+
+std::optional<double> moving_average_overshoot_pct(const std::vector<TraceRow>& rows, const StepSpec& st,
+                                                   double window_s, double period_s) {
+  std::vector<double> t, y;
+  t.reserve(rows.size());
+  y.reserve(rows.size());
+  for (const TraceRow& r : rows) {
+    t.push_back(r.t_s);
+    y.push_back(r.flowmeter_m3_s);
+  }
+  return moving_average_overshoot_pct(t, y, st, window_s, period_s);
 }
 
 const char* controller_name(core::ControllerKind k) {
@@ -139,26 +155,82 @@ TraceRow make_row(const PlantRecord& p, const FirmwareRecord& f, double flow_cmd
   return row;
 }
 
-void finish_result(RunResult& res, const Scenario& sc, const plant::PlantParams& pp) {
-  Trace tr;
-  for (const TraceRow& row : res.rows) {
-    tr.t_s.push_back(row.t_s);
-    tr.flow_shaped_m3_s.push_back(row.flow_shaped_m3_s);
-    tr.flowmeter_m3_s.push_back(row.flowmeter_m3_s);
-    tr.iq_A.push_back(row.iq_A);
-    tr.u_dq_cmd_V.push_back(row.u_dq_cmd_V);
-    tr.u_limit_V.push_back(row.u_limit_V);
-    tr.voltage_limited.push_back(row.voltage_limited);
-    res.max_abs_current_A = std::fmax(res.max_abs_current_A, std::hypot(row.id_A, row.iq_A));
-  }
+namespace {
+// The metric columns of a row, and the peak current (online).
+void append_metric_columns(Trace& tr, double& max_abs_current_A, const TraceRow& row) {
+  tr.t_s.push_back(row.t_s);
+  tr.flow_shaped_m3_s.push_back(row.flow_shaped_m3_s);
+  tr.flowmeter_m3_s.push_back(row.flowmeter_m3_s);
+  tr.iq_A.push_back(row.iq_A);
+  tr.u_dq_cmd_V.push_back(row.u_dq_cmd_V);
+  tr.u_limit_V.push_back(row.u_limit_V);
+  tr.voltage_limited.push_back(row.voltage_limited);
+  max_abs_current_A = std::fmax(max_abs_current_A, std::hypot(row.id_A, row.iq_A));
+}
+
+void finish_metrics(RunResult& res, const Trace& tr, const Scenario& sc, const plant::PlantParams& pp) {
   res.metrics = compute_metrics(tr, sc.metrics);
   if (sc.metrics.step) {
     const StepSpec& st = *sc.metrics.step;
     const double omega = plant::speed_for_flow_rad_s(pp, st.to_m3_s);
     const double mesh_period_s = 2.0 * kPi / (static_cast<double>(pp.pump.teeth) * omega);
     res.ripple_free_overshoot_pct =
-        moving_average_overshoot_pct(res.rows, st, mesh_period_s, 1.0 / pp.inverter.f_pwm_Hz);
+        moving_average_overshoot_pct(tr.t_s, tr.flowmeter_m3_s, st, mesh_period_s, 1.0 / pp.inverter.f_pwm_Hz);
   }
+}
+}  // namespace
+
+namespace {
+constexpr std::size_t kControlEverySteps = 200;  // DriveControl every 10 ms, as fuelpump-fadec sends it
+
+// The engine controller's frames for the in-process application (fcc_link.hpp:
+// the same encoding fuelpump-fadec sends).
+class EngineCommands {
+ public:
+  EngineCommands(core::ControllerKind controller, double horizon_s) : controller_(controller), horizon_s_(horizon_s) {}
+  void control(app::FirmwareApp& fw, std::uint64_t t_us) {
+    protocol::DriveControl c{};
+    c.enable = true;
+    c.controller = app::to_protocol_controller(controller_);
+    hal::CanFrame f{};
+    protocol::encode(c, control_counter_, f);
+    control_counter_ = protocol::next_alive_counter(control_counter_);
+    fw.on_command(f, t_us);
+  }
+  void fuel(app::FirmwareApp& fw, double flow_m3_s, std::uint64_t t_us) {
+    hal::CanFrame f{};
+    if (!hil::encode_fuel_command(flow_m3_s, horizon_s_, fuel_counter_, f)) {
+      throw BadRunInput("the demanded flow " + std::to_string(flow_m3_s / app::kM3sPerLpm) +
+                        " L/min is outside the FuelCommand range");
+    }
+    fuel_counter_ = protocol::next_alive_counter(fuel_counter_);
+    fw.on_command(f, t_us);
+  }
+
+ private:
+  core::ControllerKind controller_;
+  double horizon_s_;
+  std::uint8_t control_counter_ = 0;
+  std::uint8_t fuel_counter_ = 0;
+};
+
+// The application's frames (telemetry) have nowhere to go in one process.
+struct NoBus final : app::Outbox {
+  void send(const hal::CanFrame&) override {}
+};
+
+core::DriveOutput<Scalar> off_output(const app::DutyCommand& d) {
+  core::DriveOutput<Scalar> o{};
+  for (int i = 0; i < core::kPhases; ++i) o.duty[i] = d.duty[i];
+  o.enable = d.enable;
+  return o;
+}
+}  // namespace
+
+void finish_result(RunResult& res, const Scenario& sc, const plant::PlantParams& pp) {
+  Trace tr;
+  for (const TraceRow& row : res.rows) append_metric_columns(tr, res.max_abs_current_A, row);
+  finish_metrics(res, tr, sc, pp);
 }
 
 plant::PlantParams scenario_plant(const Scenario& sc, const RunOptions& opt, const core::DriveConfig<Scalar>& cfg) {
@@ -171,42 +243,78 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
   RunResult res;
   const core::DriveConfig<Scalar> cfg = make_drive_config(opt, &res.design);
   const plant::PlantParams pp = scenario_plant(sc, opt, cfg);
-  plant::Plant plant(pp);
-  plant.reset_steady(sc.start_flow_m3_s);
+  std::optional<plant::Plant> plant_holder;
+  try {
+    plant_holder.emplace(pp);
+    plant_holder->reset_steady(sc.start_flow_m3_s);
+  } catch (const std::invalid_argument& e) {  // the scenario's errors or start flow beyond the plant's ranges
+    throw BadRunInput(sc.source_path + ": " + e.what());
+  }
+  plant::Plant& plant = *plant_holder;
 
-  // The preview horizon in double, as the engine controller sends it; commands
-  // reach the drive rounded as the FuelCommand frame carries them.
+  // The preview horizon in double, as the engine controller sends it.
   const double pwm_hz = pwm_frequency_hz(cfg);
   const double preview_s = static_cast<double>(res.design.preview_steps) * static_cast<double>(cfg.slow_divider) / pwm_hz;
-  core::Drive<Scalar> drive;
-  drive.configure(cfg);
-  drive.reset_steady(hil::flow_seen_by_firmware_m3_s(sc.flow_command_m3_s(preview_s), preview_s),
-                     to_firmware(plant.sample()));
+  // The one application, with this loop as its board: the sensor sample of each
+  // period from the plant, the commands as the engine controller sends them
+  // (frames through the E2E receiver, rounded as FuelCommand carries them), the
+  // plant's simulated time as its clock. So the supervisor (sensor gate, command
+  // timeouts, faults) is in every closed-loop run, exactly as in HIL and on the MCU.
+  app::AppConfig ac;
+  ac.drive = cfg;
+  app::FirmwareApp fw;
+  fw.configure(ac);
+  EngineCommands fcc(opt.controller, preview_s);
+  const auto period_us = static_cast<std::uint64_t>(std::llround(1e6 / pwm_hz));
+  fcc.control(fw, 0);
 
   const double tf = plant.pwm_period_s();
   const auto steps = static_cast<std::size_t>(std::llround(sc.duration_s / tf));
   ShapedReference shaped(sc.start_flow_m3_s, tf, static_cast<double>(cfg.shaping_time_constant_s));
 
-  res.rows.reserve(steps + 1);
+  const std::string ctrl = controller_name(opt.controller);
+  NoBus outbox;
+  if (opt.trace_csv != nullptr) write_trace_header(*opt.trace_csv);
+  if (opt.keep_rows) res.rows.reserve(steps + 1);
+  Trace tr;
+  for (auto* v : {&tr.t_s, &tr.flow_shaped_m3_s, &tr.flowmeter_m3_s, &tr.iq_A, &tr.u_dq_cmd_V, &tr.u_limit_V})
+    v->reserve(steps + 1);
+  tr.voltage_limited.reserve(steps + 1);
   for (std::size_t k = 0; k <= steps; ++k) {
     const plant::SensorSample s = plant.sample();
     const double raw = sc.flow_command_m3_s(s.t_s);
     const core::SensorInputs<Scalar> in = to_firmware(s);
-    const core::DriveCommand<Scalar> cmd{
-        hil::flow_seen_by_firmware_m3_s(sc.flow_command_m3_s(s.t_s + preview_s), preview_s), true};
-    core::DriveOutput<Scalar> out{};
-    drive.step(in, cmd, out);
-    if (opt.on_step) opt.on_step(in, cmd, out, drive.telemetry());
-    res.rows.push_back(make_row(plant_record(plant), firmware_record(drive, out), raw, shaped.value()));
+    const std::uint64_t t_us = static_cast<std::uint64_t>(k) * period_us;
+    // the engine controller: the demand for the next slow tick on the period that
+    // ends the slow period (this one, when the drive's tick count says so), and
+    // DriveControl every 10 ms
+    if (k > 0 && k % kControlEverySteps == 0) fcc.control(fw, t_us);
+    if (fw.state() != protocol::DriveState::kRunning || fw.run_steps() % cfg.slow_divider == cfg.slow_divider - 1U) {
+      fcc.fuel(fw, sc.flow_command_m3_s(s.t_s + preview_s), t_us);
+    }
+    app::DutyCommand duties{};
+    fw.fast_step(in, 0U, t_us, outbox, duties);
+    const core::DriveOutput<Scalar> out = fw.last_step_ran() ? fw.last_output() : off_output(duties);
+    if (opt.on_step) opt.on_step(in, fw.last_command(), out, fw.drive().telemetry());
+    const TraceRow row = make_row(plant_record(plant), firmware_record(fw.drive(), out), raw, shaped.value());
+    append_metric_columns(tr, res.max_abs_current_A, row);
+    if (opt.trace_csv != nullptr) write_trace_row(*opt.trace_csv, row, ctrl);
+    if (opt.keep_rows) res.rows.push_back(row);
     if (k == steps) break;
     plant::InverterCommand ic;
     for (std::size_t i = 0; i < 6; ++i) ic.duty[i] = static_cast<double>(out.duty[i]);
     ic.enable = out.enable;
-    plant.step(ic);
+    try {
+      plant.step(ic);
+    } catch (const plant::PlantStateError& e) {
+      throw BadRunInput(sc.source_path + ": " + e.what());
+    }
     shaped.advance(raw);
   }
   res.duty_clamps = plant.counters().duty_clamps;
-  finish_result(res, sc, pp);
+  res.safe_stops = fw.counters().safe_stops;
+  res.fault_flags = fw.fault_flags();
+  finish_metrics(res, tr, sc, pp);
   return res;
 }
 
@@ -221,24 +329,30 @@ std::string run_json(const RunResult& r, const std::string& case_id, const std::
                        {"riccati_residual", r.design.riccati_residual}});
 }
 
-void write_trace_csv(std::ostream& os, const RunResult& r, const std::string& controller) {
+void write_trace_header(std::ostream& os) {
   os << "t_s,controller,flow_cmd_lpm,flow_shaped_lpm,flowmeter_lpm,flow_lpm,omega_rpm,omega_est_rpm,omega_ref_rpm,"
         "id_A,iq_A,ix_A,iy_A,id_ref_A,ud_V,uq_V,u_dq_cmd_V,u_limit_V,voltage_limited,Po_MPa,TL_Nm,Te_Nm,"
         "d_a1,d_b1,d_c1,d_a2,d_b2,d_c2,ym_omega_rpm,s2,eps2,gam2\n";
-  for (const TraceRow& w : r.rows) {
-    os << format_number(w.t_s) << ',' << controller << ',' << format_number(m3_s_to_lpm(w.flow_cmd_m3_s)) << ','
-       << format_number(m3_s_to_lpm(w.flow_shaped_m3_s)) << ',' << format_number(m3_s_to_lpm(w.flowmeter_m3_s)) << ','
-       << format_number(m3_s_to_lpm(w.flow_m3_s)) << ',' << format_number(w.omega_rad_s * kRadSToRpm) << ','
-       << format_number(w.omega_est_rad_s * kRadSToRpm) << ',' << format_number(w.omega_ref_rad_s * kRadSToRpm)
-       << ',' << format_number(w.id_A) << ',' << format_number(w.iq_A) << ',' << format_number(w.ix_A) << ','
-       << format_number(w.iy_A) << ',' << format_number(w.id_ref_A) << ',' << format_number(w.ud_V) << ','
-       << format_number(w.uq_V) << ',' << format_number(w.u_dq_cmd_V) << ',' << format_number(w.u_limit_V) << ','
-       << (w.voltage_limited ? 1 : 0) << ',' << format_number(w.Po_Pa * 1e-6) << ',' << format_number(w.TL_Nm)
-       << ',' << format_number(w.Te_Nm);
-    for (double d : w.duty) os << ',' << format_number(d);
-    os << ',' << format_number(w.ym_omega_rad_s * kRadSToRpm) << ',' << format_number(w.s2) << ','
-       << format_number(w.eps2) << ',' << format_number(w.gam2) << '\n';
-  }
+}
+
+void write_trace_row(std::ostream& os, const TraceRow& w, const std::string& controller) {
+  os << format_number(w.t_s) << ',' << controller << ',' << format_number(m3_s_to_lpm(w.flow_cmd_m3_s)) << ','
+     << format_number(m3_s_to_lpm(w.flow_shaped_m3_s)) << ',' << format_number(m3_s_to_lpm(w.flowmeter_m3_s)) << ','
+     << format_number(m3_s_to_lpm(w.flow_m3_s)) << ',' << format_number(w.omega_rad_s * kRadSToRpm) << ','
+     << format_number(w.omega_est_rad_s * kRadSToRpm) << ',' << format_number(w.omega_ref_rad_s * kRadSToRpm)
+     << ',' << format_number(w.id_A) << ',' << format_number(w.iq_A) << ',' << format_number(w.ix_A) << ','
+     << format_number(w.iy_A) << ',' << format_number(w.id_ref_A) << ',' << format_number(w.ud_V) << ','
+     << format_number(w.uq_V) << ',' << format_number(w.u_dq_cmd_V) << ',' << format_number(w.u_limit_V) << ','
+     << (w.voltage_limited ? 1 : 0) << ',' << format_number(w.Po_Pa * 1e-6) << ',' << format_number(w.TL_Nm)
+     << ',' << format_number(w.Te_Nm);
+  for (double d : w.duty) os << ',' << format_number(d);
+  os << ',' << format_number(w.ym_omega_rad_s * kRadSToRpm) << ',' << format_number(w.s2) << ','
+     << format_number(w.eps2) << ',' << format_number(w.gam2) << '\n';
+}
+
+void write_trace_csv(std::ostream& os, const RunResult& r, const std::string& controller) {
+  write_trace_header(os);
+  for (const TraceRow& w : r.rows) write_trace_row(os, w, controller);
 }
 
 }  // namespace fuelpump::sim

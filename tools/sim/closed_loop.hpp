@@ -1,10 +1,13 @@
 #pragma once
-// One closed-loop run in one process: the float32 control core against the
-// double-precision plant emulator, lockstep at the PWM rate. The HIL over the
-// bus reproduces exactly this loop with the two sides in two processes.
+// One closed-loop run in one process: the firmware application (the float32
+// control core behind its supervisor, firmware/app) against the double-precision
+// plant emulator, lockstep at the PWM rate. The HIL over the bus reproduces
+// exactly this loop with the two sides in two processes.
 #include <cmath>
 #include <functional>
 #include <optional>
+#include <ostream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,6 +26,13 @@ using Scalar = float;  // the firmware's arithmetic
 using StepObserver = std::function<void(const core::SensorInputs<Scalar>&, const core::DriveCommand<Scalar>&,
                                         const core::DriveOutput<Scalar>&, const core::DriveTelemetry<Scalar>&)>;
 
+// The run cannot go on for a reason of its inputs (the scenario's plant out of the
+// plant's parameter ranges, or the plant state diverging): a bad input, not a bug.
+class BadRunInput : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 struct RunOptions {
   core::ControllerKind controller = core::ControllerKind::kPasmc;
   double preview_ms = 2.0;               // l_y
@@ -30,6 +40,11 @@ struct RunOptions {
   core::DriveConfig<Scalar> drive{};     // everything else of the firmware
   plant::PlantParams plant{};            // nominal plant; scenario errors are applied on top
   StepObserver on_step{};
+  // Streaming: each row is written here as the run goes (write_trace_csv's format),
+  // and with keep_rows = false RunResult::rows stays empty, so memory does not grow
+  // with the run length beyond the few columns the metrics need.
+  std::ostream* trace_csv = nullptr;
+  bool keep_rows = true;
 };
 
 // One row per PWM period.
@@ -55,6 +70,8 @@ struct RunResult {
   std::optional<double> ripple_free_overshoot_pct;
   std::uint64_t duty_clamps = 0;
   double max_abs_current_A = 0.0;  // largest phase current amplitude |i_dq|
+  std::uint64_t safe_stops = 0;    // the application's safe stops (0 in a nominal run)
+  std::uint32_t fault_flags = 0;   // the application's fault flags at the end (FaultFlag | FaultFlagWide)
 };
 
 // The plant's side of one row (what the plant emulator knows), and the
@@ -108,6 +125,10 @@ core::SensorInputs<Scalar> to_firmware(const plant::SensorSample& s);
 // over window_s, in % of the step; rows sampled every period_s.
 std::optional<double> moving_average_overshoot_pct(const std::vector<TraceRow>& rows, const StepSpec& st,
                                                    double window_s, double period_s);
+// The same on the two columns it needs.
+std::optional<double> moving_average_overshoot_pct(const std::vector<double>& t_s,
+                                                   const std::vector<double>& flowmeter_m3_s, const StepSpec& st,
+                                                   double window_s, double period_s);
 
 // The --json object of fuelpump-sim (and of tools/hil's metrics.json).
 std::string run_json(const RunResult& r, const std::string& case_id, const std::string& scenario_name,
@@ -115,5 +136,7 @@ std::string run_json(const RunResult& r, const std::string& case_id, const std::
 
 // CSV with the columns tools/plot_case.py reads (header + one row per period).
 void write_trace_csv(std::ostream& os, const RunResult& r, const std::string& controller);
+void write_trace_header(std::ostream& os);
+void write_trace_row(std::ostream& os, const TraceRow& w, const std::string& controller);
 
 }  // namespace fuelpump::sim

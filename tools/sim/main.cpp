@@ -3,11 +3,13 @@
 //                [--csv FILE] [--json] [--set KEY=VALUE]...
 //   fuelpump-sim --scenario FILE ...
 //   fuelpump-sim --table [--preview-ms X]
+//   fuelpump-sim --list-keys
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
-#include <functional>
 #include <iostream>
 #include <map>
 #include <optional>
@@ -16,85 +18,119 @@
 #include <vector>
 
 #include "closed_loop.hpp"
+#include "fuelpump/cli/cli.hpp"
 
 namespace fs = fuelpump::sim;
 namespace fc = fuelpump::core;
 
 namespace {
 
-constexpr int kExitUsage = 2;
+constexpr int kExitUsage = 2;  // bad command line or bad input
 
-const char* const kUsage =
-    "usage: fuelpump-sim (--case ID | --scenario FILE) [--controller pi|smc|pasmc]\n"
-    "                    [--preview-ms X] [--csv FILE] [--json] [--set KEY=VALUE]...\n"
-    "       fuelpump-sim --table [--preview-ms X] [--set KEY=VALUE]...\n"
-    "       fuelpump-sim --list-keys\n"
-    "  --case ID        paper case 1, 2.1, 2.2 or 3 (tools/scenarios/caseID.toml)\n"
-    "  --scenario FILE  a scenario file of your own (TOML, see tools/sim/README.md)\n"
-    "  --controller C   pi, smc or pasmc (default pasmc)\n"
-    "  --preview-ms X   preview length l_y in ms (default 2); whole slow-loop periods\n"
-    "  --csv FILE       write the trace, one row per PWM period\n"
-    "  --json           print the metrics as one JSON object\n"
-    "  --table          Table 3 comparison: every case, every controller, paper beside ours\n"
-    "  --set KEY=VALUE  override one parameter (see --list-keys), repeatable\n";
+const char* const kFooter =
+    "Forms:\n"
+    "  fuelpump-sim (--case ID | --scenario FILE) [--controller pi|smc|pasmc] [--preview-ms X]\n"
+    "               [--csv FILE] [--json] [--set KEY=VALUE]...\n"
+    "  fuelpump-sim --table [--preview-ms X] [--set KEY=VALUE]...\n"
+    "  fuelpump-sim --list-keys   (the --set keys with their ranges)\n";
 
-double parse_number(const std::string& key, const std::string& text) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end == nullptr || *end != '\0' || !std::isfinite(v)) {
-    throw std::invalid_argument("--set " + key + ": '" + text + "' is not a finite number");
-  }
-  return v;
-}
+// The firmware's preview buffer: at most 32 slow-loop periods of 0.5 ms (tools/design).
+constexpr double kMaxPreviewMs = 16.0;
+// The reference lead: at most kMaxLeadSteps = 16 slow-loop periods (firmware reference.hpp).
+constexpr double kMaxLeadMs = 8.0;
 
-using Setter = std::function<void(fs::RunOptions&, double)>;
+using Setter = void (*)(fs::RunOptions&, double);
 
-const std::map<std::string, Setter>& setters() {
-  static const std::map<std::string, Setter> m = {
-      {"qe1", [](fs::RunOptions& o, double v) { o.design.Qe[0] = v; }},
-      {"qe2", [](fs::RunOptions& o, double v) { o.design.Qe[1] = v; }},
-      {"qz1", [](fs::RunOptions& o, double v) { o.design.Qz[0] = v; }},
-      {"qz2", [](fs::RunOptions& o, double v) { o.design.Qz[1] = v; }},
-      {"qz3", [](fs::RunOptions& o, double v) { o.design.Qz[2] = v; }},
-      {"r1", [](fs::RunOptions& o, double v) { o.design.R[0] = v; }},
-      {"r2", [](fs::RunOptions& o, double v) { o.design.R[1] = v; }},
-      {"pasmc.alpha1", [](fs::RunOptions& o, double v) { o.drive.pasmc.alpha1 = static_cast<float>(v); }},
-      {"pasmc.alpha2", [](fs::RunOptions& o, double v) { o.drive.pasmc.alpha2 = static_cast<float>(v); }},
-      {"pasmc.lambda2", [](fs::RunOptions& o, double v) { o.drive.pasmc.lambda2 = static_cast<float>(v); }},
-      {"pasmc.k1", [](fs::RunOptions& o, double v) { o.drive.pasmc.k1 = static_cast<float>(v); }},
-      {"pasmc.k2", [](fs::RunOptions& o, double v) { o.drive.pasmc.k2 = static_cast<float>(v); }},
-      {"pasmc.layer1_A", [](fs::RunOptions& o, double v) { o.drive.pasmc.layer1_A = static_cast<float>(v); }},
-      {"pasmc.layer2_rad_s2", [](fs::RunOptions& o, double v) { o.drive.pasmc.layer2_rad_s2 = static_cast<float>(v); }},
-      {"pasmc.em2_max", [](fs::RunOptions& o, double v) { o.drive.pasmc.em2_max_rad_s = static_cast<float>(v); }},
-      {"pasmc.eps2_max", [](fs::RunOptions& o, double v) { o.drive.pasmc.eps2_max = static_cast<float>(v); }},
-      {"pasmc.gam2_max", [](fs::RunOptions& o, double v) { o.drive.pasmc.gam2_max = static_cast<float>(v); }},
-      {"pasmc.k_eps2", [](fs::RunOptions& o, double v) { o.drive.pasmc.k_eps2 = static_cast<float>(v); }},
-      {"pasmc.k_gam2", [](fs::RunOptions& o, double v) { o.drive.pasmc.k_gam2 = static_cast<float>(v); }},
-      {"smc.layer1_A", [](fs::RunOptions& o, double v) { o.drive.smc.layer1_A = static_cast<float>(v); }},
-      {"smc.layer2_rad_s2", [](fs::RunOptions& o, double v) { o.drive.smc.layer2_rad_s2 = static_cast<float>(v); }},
-      {"pi.speed_kp", [](fs::RunOptions& o, double v) { o.drive.pi.speed_kp_A_s_rad = static_cast<float>(v); }},
-      {"pi.speed_ki", [](fs::RunOptions& o, double v) { o.drive.pi.speed_ki_A_rad = static_cast<float>(v); }},
-      {"pi.current_kp_pu", [](fs::RunOptions& o, double v) { o.drive.pi.current_kp_pu = static_cast<float>(v); }},
-      {"pi.current_ki_pu", [](fs::RunOptions& o, double v) { o.drive.pi.current_ki_pu = static_cast<float>(v); }},
-      {"lead_ms", [](fs::RunOptions& o, double v) { o.drive.reference_lead_s = static_cast<float>(v * 1e-3); }},
-      {"observer_hz", [](fs::RunOptions& o, double v) { o.drive.observer_bandwidth_hz = static_cast<float>(v); }},
-      {"current_max_A", [](fs::RunOptions& o, double v) { o.drive.limits.current_max_A = static_cast<float>(v); }},
-      {"fw_fraction", [](fs::RunOptions& o, double v) { o.drive.limits.fw_voltage_fraction = static_cast<float>(v); }},
-      {"fw_trim_rate", [](fs::RunOptions& o, double v) { o.drive.fw.trim_rate_A_per_Vs = static_cast<float>(v); }},
-      {"plant.flowmeter_tau_ms", [](fs::RunOptions& o, double v) { o.plant.flowmeter.tau_s = v * 1e-3; }},
-      {"plant.V_outlet_cm3", [](fs::RunOptions& o, double v) { o.plant.hydraulics.V_outlet_m3 = v * 1e-6; }},
-      {"plant.theta_bits", [](fs::RunOptions& o, double v) { o.plant.sensors.theta_bits = static_cast<int>(v); }},
+// A --set key: its physical range (both ends included; wide enough for every
+// shipped scenario and test, and for gains that make the loop unstable, but
+// never a value the arithmetic cannot take), whether it is an integer, and where it goes.
+struct Key {
+  double lo, hi;
+  const char* unit;
+  bool integer;
+  Setter set;
+};
+
+float f32(double v) { return static_cast<float>(v); }
+
+const std::map<std::string, Key>& keys() {
+  static const std::map<std::string, Key> m = {
+      {"qe1", {0.0, 1e12, "1/A^2", false, [](fs::RunOptions& o, double v) { o.design.Qe[0] = v; }}},
+      {"qe2", {0.0, 1e12, "1/(rad/s)^2", false, [](fs::RunOptions& o, double v) { o.design.Qe[1] = v; }}},
+      {"qz1", {0.0, 1e12, "", false, [](fs::RunOptions& o, double v) { o.design.Qz[0] = v; }}},
+      {"qz2", {0.0, 1e12, "", false, [](fs::RunOptions& o, double v) { o.design.Qz[1] = v; }}},
+      {"qz3", {0.0, 1e12, "", false, [](fs::RunOptions& o, double v) { o.design.Qz[2] = v; }}},
+      {"r1", {1e-15, 1e9, "", false, [](fs::RunOptions& o, double v) { o.design.R[0] = v; }}},
+      {"r2", {1e-15, 1e9, "", false, [](fs::RunOptions& o, double v) { o.design.R[1] = v; }}},
+      {"pasmc.alpha1", {1.0, 1e5, "1/s", false, [](fs::RunOptions& o, double v) { o.drive.pasmc.alpha1 = f32(v); }}},
+      {"pasmc.alpha2", {1.0, 1e5, "1/s", false, [](fs::RunOptions& o, double v) { o.drive.pasmc.alpha2 = f32(v); }}},
+      {"pasmc.lambda2", {1.0, 1e9, "1/s^2", false, [](fs::RunOptions& o, double v) { o.drive.pasmc.lambda2 = f32(v); }}},
+      {"pasmc.k1", {0.0, 1e5, "1/s", false, [](fs::RunOptions& o, double v) { o.drive.pasmc.k1 = f32(v); }}},
+      {"pasmc.k2", {0.0, 1e5, "1/s", false, [](fs::RunOptions& o, double v) { o.drive.pasmc.k2 = f32(v); }}},
+      {"pasmc.layer1_A", {0.0, 100.0, "A", false, [](fs::RunOptions& o, double v) { o.drive.pasmc.layer1_A = f32(v); }}},
+      {"pasmc.layer2_rad_s2", {0.0, 1e6, "rad/s^2", false,
+                               [](fs::RunOptions& o, double v) { o.drive.pasmc.layer2_rad_s2 = f32(v); }}},
+      {"pasmc.em2_max", {0.0, 1000.0, "rad/s", false,
+                         [](fs::RunOptions& o, double v) { o.drive.pasmc.em2_max_rad_s = f32(v); }}},
+      {"pasmc.eps2_max", {0.0, 1e7, "rad/s^3", false, [](fs::RunOptions& o, double v) { o.drive.pasmc.eps2_max = f32(v); }}},
+      {"pasmc.gam2_max", {0.0, 1.0, "", false, [](fs::RunOptions& o, double v) { o.drive.pasmc.gam2_max = f32(v); }}},
+      {"pasmc.k_eps2", {0.0, 1e4, "", false, [](fs::RunOptions& o, double v) { o.drive.pasmc.k_eps2 = f32(v); }}},
+      {"pasmc.k_gam2", {0.0, 1e-3, "", false, [](fs::RunOptions& o, double v) { o.drive.pasmc.k_gam2 = f32(v); }}},
+      {"smc.layer1_A", {0.0, 100.0, "A", false, [](fs::RunOptions& o, double v) { o.drive.smc.layer1_A = f32(v); }}},
+      {"smc.layer2_rad_s2", {0.0, 1e6, "rad/s^2", false,
+                             [](fs::RunOptions& o, double v) { o.drive.smc.layer2_rad_s2 = f32(v); }}},
+      {"pi.speed_kp", {0.0, 10.0, "A s/rad", false, [](fs::RunOptions& o, double v) { o.drive.pi.speed_kp_A_s_rad = f32(v); }}},
+      {"pi.speed_ki", {0.0, 1e4, "A/rad", false, [](fs::RunOptions& o, double v) { o.drive.pi.speed_ki_A_rad = f32(v); }}},
+      {"pi.current_kp_pu", {0.0, 10.0, "", false, [](fs::RunOptions& o, double v) { o.drive.pi.current_kp_pu = f32(v); }}},
+      {"pi.current_ki_pu", {0.0, 1e4, "1/s", false, [](fs::RunOptions& o, double v) { o.drive.pi.current_ki_pu = f32(v); }}},
+      {"lead_ms", {0.0, kMaxLeadMs, "ms", false,
+                   [](fs::RunOptions& o, double v) { o.drive.reference_lead_s = f32(v * 1e-3); }}},
+      // Below the PWM Nyquist rate of 10 kHz.
+      {"observer_hz", {1.0, 5000.0, "Hz", false,
+                       [](fs::RunOptions& o, double v) { o.drive.observer_bandwidth_hz = f32(v); }}},
+      // From well below the rated 23 A to the current sensors' 500 A range.
+      {"current_max_A", {10.0, 500.0, "A", false,
+                         [](fs::RunOptions& o, double v) { o.drive.limits.current_max_A = f32(v); }}},
+      {"fw_fraction", {0.5, 1.0, "", false,
+                       [](fs::RunOptions& o, double v) { o.drive.limits.fw_voltage_fraction = f32(v); }}},
+      {"fw_trim_rate", {0.0, 1e5, "A/(V s)", false,
+                        [](fs::RunOptions& o, double v) { o.drive.fw.trim_rate_A_per_Vs = f32(v); }}},
+      {"plant.flowmeter_tau_ms", {0.01, 1000.0, "ms", false,
+                                  [](fs::RunOptions& o, double v) { o.plant.flowmeter.tau_s = v * 1e-3; }}},
+      {"plant.V_outlet_cm3", {0.0, 1e6, "cm3 (0 = algebraic outlet)", false,
+                              [](fs::RunOptions& o, double v) { o.plant.hydraulics.V_outlet_m3 = v * 1e-6; }}},
+      {"plant.theta_bits", {0.0, 32.0, "bits (0 = off)", true,
+                            [](fs::RunOptions& o, double v) { o.plant.sensors.theta_bits = static_cast<int>(v); }}},
   };
   return m;
 }
 
+std::string number(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.9g", v);
+  return buf;
+}
+
+// "KEY=VALUE" -> the option set; throws std::invalid_argument naming --set and the key.
 void apply_set(fs::RunOptions& o, const std::string& kv) {
   const auto eq = kv.find('=');
   if (eq == std::string::npos) throw std::invalid_argument("--set takes KEY=VALUE, got '" + kv + "'");
   const std::string key = kv.substr(0, eq);
-  const auto it = setters().find(key);
-  if (it == setters().end()) throw std::invalid_argument("--set: unknown key '" + key + "' (see --list-keys)");
-  it->second(o, parse_number(key, kv.substr(eq + 1)));
+  const std::string text = kv.substr(eq + 1);
+  const auto it = keys().find(key);
+  if (it == keys().end()) throw std::invalid_argument("--set: unknown key '" + key + "' (see --list-keys)");
+  const Key& k = it->second;
+  char* end = nullptr;
+  errno = 0;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end == nullptr || *end != '\0' || errno == ERANGE || !std::isfinite(v))
+    throw std::invalid_argument("--set " + key + ": '" + text + "' is not a finite number");
+  if (k.integer && v != std::floor(v))
+    throw std::invalid_argument("--set " + key + ": '" + text + "' is not an integer");
+  if (!(v >= k.lo && v <= k.hi))
+    throw std::invalid_argument("--set " + key + ": '" + text + "' is outside [" + number(k.lo) + ", " +
+                                number(k.hi) + "]" + (*k.unit ? std::string(" ") + k.unit : std::string()));
+  k.set(o, v);
 }
 
 std::string opt_text(const std::optional<double>& v, const char* fmt) {
@@ -163,71 +199,80 @@ int run_table(const fs::RunOptions& base) {
 
 int main(int argc, char** argv) {
   fs::RunOptions opt;
-  std::string case_id;
-  std::string scenario_file;
-  std::string csv_file;
-  bool json = false;
-  bool table = false;
+  CLI::App app{"fuelpump-sim: the paper's cases (and scenario files of your own) in one process", "fuelpump-sim"};
+  app.footer(kFooter);
+  std::string case_id, scenario_file, csv_file, controller = "pasmc";
+  std::vector<std::string> sets;
+  bool json = false, table = false, list_keys = false;
+  CLI::Option* case_opt = app.add_option("--case", case_id, "paper case 1, 2.1, 2.2 or 3 (tools/scenarios/caseID.toml)")
+                              ->check(CLI::IsMember({"1", "2.1", "2.2", "3"}));
+  CLI::Option* scenario_opt = app.add_option("--scenario", scenario_file, "a scenario file of your own (TOML, see tools/sim/README.md)");
+  case_opt->excludes(scenario_opt);
+  app.add_option("--controller", controller, "pi, smc or pasmc (default pasmc)")
+      ->check(CLI::IsMember({"pi", "smc", "pasmc"}));
+  app.add_option("--preview-ms", opt.preview_ms, "preview length l_y in ms (default 2); whole slow-loop periods")
+      ->check(fuelpump::cli::finite_range(0.0, kMaxPreviewMs));
+  app.add_option("--csv", csv_file, "write the trace, one row per PWM period (streamed as the run goes)");
+  app.add_flag("--json", json, "print the metrics as one JSON object");
+  app.add_flag("--table", table, "Table 3 comparison: every case, every controller, paper beside ours");
+  app.add_option("--set", sets, "KEY=VALUE: override one parameter (see --list-keys), repeatable")
+      ->take_all()
+      ->expected(1)
+      ->allow_extra_args(false);
+  app.add_flag("--list-keys", list_keys, "list the --set keys with their ranges and exit");
+  if (const int rc = fuelpump::cli::parse(app, argc, argv); rc >= 0) return rc;
   try {
-    for (int i = 1; i < argc; ++i) {
-      const std::string a = argv[i];
-      auto value = [&](const char* name) -> std::string {
-        if (i + 1 >= argc) throw std::invalid_argument(std::string(name) + " needs a value");
-        return argv[++i];
-      };
-      if (a == "--case") {
-        case_id = value("--case");
-      } else if (a == "--scenario") {
-        scenario_file = value("--scenario");
-      } else if (a == "--controller") {
-        opt.controller = fs::parse_controller(value("--controller"));
-      } else if (a == "--preview-ms") {
-        opt.preview_ms = parse_number("--preview-ms", value("--preview-ms"));
-        if (opt.preview_ms < 0.0) throw std::invalid_argument("--preview-ms must be >= 0");
-      } else if (a == "--csv") {
-        csv_file = value("--csv");
-      } else if (a == "--json") {
-        json = true;
-      } else if (a == "--table") {
-        table = true;
-      } else if (a == "--set") {
-        apply_set(opt, value("--set"));
-      } else if (a == "--list-keys") {
-        for (const auto& kv : setters()) std::cout << kv.first << "\n";
-        return 0;
-      } else if (a == "--help" || a == "-h") {
-        std::cout << kUsage;
-        return 0;
-      } else {
-        throw std::invalid_argument("unknown argument '" + a + "'");
-      }
+    opt.controller = fs::parse_controller(controller);
+    for (const std::string& kv : sets) apply_set(opt, kv);
+    if (list_keys) {
+      for (const auto& [name, k] : keys())
+        std::cout << name << "  [" << number(k.lo) << ", " << number(k.hi) << "]" << (*k.unit ? " " : "") << k.unit
+                  << "\n";
+      return 0;
     }
-    if (table) return run_table(opt);
-    if (case_id.empty() == scenario_file.empty()) {
+    if (!table && case_id.empty() == scenario_file.empty())
       throw std::invalid_argument("give exactly one of --case and --scenario");
-    }
   } catch (const std::exception& e) {
-    std::cerr << "fuelpump-sim: " << e.what() << "\n" << kUsage;
+    std::cerr << "fuelpump-sim: " << e.what() << "\n(run 'fuelpump-sim --help' for the usage)\n";
     return kExitUsage;
   }
 
   try {
+    if (table) return run_table(opt);
     const std::string path = case_id.empty() ? scenario_file : fs::scenario_path_for_case(case_id);
     const fs::Scenario sc = fs::load_scenario(path);
-    const fs::RunResult r = fs::run_closed_loop(sc, opt);
     const std::string ctrl = fs::controller_name(opt.controller);
-    const double preview_ms = static_cast<double>(r.design.preview_steps) * static_cast<double>(opt.drive.slow_period_s()) * 1e3;
+    std::ofstream os;
     if (!csv_file.empty()) {
-      std::ofstream os(csv_file);
+      // A FIFO would block the open, a device take rows forever: a regular file (or a new one) only.
+      std::error_code ec;
+      const std::filesystem::file_status st = std::filesystem::status(csv_file, ec);
+      if (std::filesystem::exists(st) && !std::filesystem::is_regular_file(st)) {
+        std::cerr << "fuelpump-sim: --csv: '" << csv_file << "' is not a regular file\n";
+        return kExitUsage;
+      }
+      os.open(csv_file, std::ios::binary);
       if (!os) throw std::runtime_error("cannot write " + csv_file);
-      fs::write_trace_csv(os, r, ctrl);
+      opt.trace_csv = &os;
+      opt.keep_rows = false;  // streamed: memory independent of the run length
+    } else {
+      opt.keep_rows = false;  // the summary and --json need only the metrics
     }
+    const fs::RunResult r = fs::run_closed_loop(sc, opt);
+    if (!csv_file.empty()) {
+      os.close();
+      if (!os) throw std::runtime_error("write error on " + csv_file);
+    }
+    const double preview_ms = static_cast<double>(r.design.preview_steps) * static_cast<double>(opt.drive.slow_period_s()) * 1e3;
     if (json) {
       std::cout << fs::run_json(r, case_id.empty() ? sc.name : case_id, sc.name, ctrl) << "\n";
     } else {
       print_summary(sc, ctrl, preview_ms, r);
     }
   } catch (const fs::ScenarioError& e) {
+    std::cerr << "fuelpump-sim: " << e.what() << "\n";
+    return kExitUsage;
+  } catch (const fs::BadRunInput& e) {
     std::cerr << "fuelpump-sim: " << e.what() << "\n";
     return kExitUsage;
   } catch (const std::exception& e) {

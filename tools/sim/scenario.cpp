@@ -14,6 +14,8 @@
 
 #include <toml++/toml.h>
 
+#include "fuelpump/protocol/messages.hpp"
+
 #ifndef FUELPUMP_SCENARIO_DIR_DEFAULT
 #define FUELPUMP_SCENARIO_DIR_DEFAULT ""
 #endif
@@ -142,6 +144,19 @@ class Reader {
     if (!(v > 0.0)) fail(n, in_quotes(key) + " in " + where + " must be positive, got " + fmt(v));
     return v;
   }
+  double in_range(const toml::node& n, std::string_view key, const std::string& where, double lo, double hi,
+                  const std::string& why) const {
+    const double v = value_of(n);
+    if (!(v >= lo && v <= hi))
+      fail(n, in_quotes(key) + " in " + where + " must be in [" + fmt(lo) + ", " + fmt(hi) + "]" + why + ", got " +
+                  fmt(v));
+    return v;
+  }
+  // A flow in L/min, within what the FuelCommand frame carries.
+  double flow_lpm(const toml::node& n, std::string_view key, const std::string& where) const {
+    non_negative(n, key, where);
+    return in_range(n, key, where, 0.0, max_flow_lpm(), " L/min (the FuelCommand FlowDemand range)");
+  }
 
   const std::string& file() const { return file_; }
 
@@ -151,6 +166,21 @@ class Reader {
   }
   std::string file_;
 };
+
+// ---------------------------------------------------------------- files
+
+// Empty if path is a regular file of at most max_bytes, else why not (a device
+// such as /dev/zero would be read forever, a FIFO would block).
+std::string not_a_readable_file(const std::string& path, std::uintmax_t max_bytes) {
+  std::error_code ec;
+  const std::filesystem::file_status st = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(st)) return "does not exist";
+  if (!std::filesystem::is_regular_file(st)) return "is not a regular file";
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  if (ec) return "cannot be read";
+  if (size > max_bytes) return "is larger than " + std::to_string(max_bytes) + " bytes";
+  return std::string();
+}
 
 // ---------------------------------------------------------------- csv profile
 
@@ -183,6 +213,9 @@ std::vector<CsvField> split_fields(std::string_view line) {
 
 std::vector<ProfilePoint> read_profile(const std::string& csv_path, const Reader& toml_reader,
                                        const toml::node& csv_node) {
+  if (const std::string why = not_a_readable_file(csv_path, kMaxProfileFileBytes); !why.empty())
+    toml_reader.fail(csv_node, (why == "does not exist" ? "cannot open csv profile " : "csv profile ") +
+                                   in_quotes(csv_path) + (why == "does not exist" ? "" : " " + why));
   std::ifstream in(csv_path, std::ios::binary);
   if (!in) toml_reader.fail(csv_node, "cannot open csv profile " + in_quotes(csv_path));
 
@@ -231,6 +264,10 @@ std::vector<ProfilePoint> read_profile(const std::string& csv_path, const Reader
       if (v < 0.0)
         fail(line_no, fields[i].column,
              std::string(i == 0 ? "t_s" : "flow_lpm") + " must not be negative, got " + in_quotes(text));
+      if (i == 1 && v > max_flow_lpm())
+        fail(line_no, fields[i].column,
+             "flow_lpm must be at most " + fmt(max_flow_lpm()) + " L/min (the FuelCommand FlowDemand range), got " +
+                 in_quotes(text));
       values[i] = v;
     }
     if (!points.empty() && !(values[0] > points.back().t_s))
@@ -303,8 +340,7 @@ void read_segments(const Reader& r, const toml::node& node, Scenario& sc) {
       const toml::node& at = r.required_number_node(*t, "at_s", where);
       s.kind = Segment::Kind::Step;
       s.start_s = s.end_s = r.non_negative(at, "at_s", where);
-      s.target_m3_s = lpm_to_m3_s(
-          r.non_negative(r.required_number_node(*t, "step_to_lpm", where), "step_to_lpm", where));
+      s.target_m3_s = lpm_to_m3_s(r.flow_lpm(r.required_number_node(*t, "step_to_lpm", where), "step_to_lpm", where));
       time_node = &at;
       if (s.start_s > sc.duration_s)
         r.fail(at, where + ": at_s = " + fmt(s.start_s) + " is beyond duration_s = " +
@@ -316,8 +352,7 @@ void read_segments(const Reader& r, const toml::node& node, Scenario& sc) {
       s.kind = Segment::Kind::Ramp;
       s.start_s = r.non_negative(from, "from_s", where);
       s.end_s = r.non_negative(to, "to_s", where);
-      s.target_m3_s = lpm_to_m3_s(
-          r.non_negative(r.required_number_node(*t, "ramp_to_lpm", where), "ramp_to_lpm", where));
+      s.target_m3_s = lpm_to_m3_s(r.flow_lpm(r.required_number_node(*t, "ramp_to_lpm", where), "ramp_to_lpm", where));
       time_node = &from;
       if (!(s.end_s > s.start_s))
         r.fail(to, where + ": to_s = " + fmt(s.end_s) + " must be after from_s = " +
@@ -369,8 +404,10 @@ void read_plant_errors(const Reader& r, const toml::table& root, Scenario& sc) {
     const toml::node* n = r.optional_number_node(*pe, key, where);
     if (n == nullptr) return;
     out = Reader::value_of(*n);
-    if (!(out > -1.0))
-      r.fail(*n, in_quotes(key) + " in " + where + " must be > -1 (the parameter must stay positive), got " + fmt(out));
+    if (!(out >= kMinRelError && out <= kMaxRelError))
+      r.fail(*n, in_quotes(key) + " in " + where + " must be > -1 (the parameter must stay positive), within [" +
+                     fmt(kMinRelError) + ", " + fmt(kMaxRelError) + "] (the plant's value 0.1x to 10x the controller's), got " +
+                     fmt(out));
   };
   rel("R_rel", sc.plant_errors.R_rel);
   rel("L_rel", sc.plant_errors.L_rel);
@@ -380,7 +417,7 @@ void read_plant_errors(const Reader& r, const toml::table& root, Scenario& sc) {
   if (const toml::node* n = r.optional_number_node(*pe, "psi_abs_Wb", where)) {
     if (pe->contains("psi_rel"))
       r.fail(*n, where + " takes either 'psi_rel' or 'psi_abs_Wb', not both");
-    sc.plant_errors.psi_abs_Wb = Reader::value_of(*n);
+    sc.plant_errors.psi_abs_Wb = r.in_range(*n, "psi_abs_Wb", where, kMinPsiAbs_Wb, kMaxPsiAbs_Wb, " Wb");
   }
 }
 
@@ -414,9 +451,9 @@ void read_metrics(const Reader& r, const toml::table& root, Scenario& sc) {
         if (i + 1 < sc.segments.size()) step.until_s = sc.segments[i + 1].start_s;
       }
     }
-    if (from != nullptr) step.from_m3_s = lpm_to_m3_s(r.non_negative(*from, "step_from_lpm", where));
+    if (from != nullptr) step.from_m3_s = lpm_to_m3_s(r.flow_lpm(*from, "step_from_lpm", where));
     if (to != nullptr) {
-      step.to_m3_s = lpm_to_m3_s(r.non_negative(*to, "step_to_lpm", where));
+      step.to_m3_s = lpm_to_m3_s(r.flow_lpm(*to, "step_to_lpm", where));
     } else if (default_to) {
       step.to_m3_s = *default_to;
     } else {
@@ -462,7 +499,16 @@ double Scenario::flow_command_m3_s(double t_s) const {
   return evaluate_segments(segments, start_flow_m3_s, t_s, false);
 }
 
+double max_flow_lpm() {
+  return protocol::kFuelCommandSignals[protocol::sig::kFuelFlowDemand].max;
+}
+
 Scenario load_scenario(const std::string& path) {
+  if (const std::string why = not_a_readable_file(path, kMaxScenarioFileBytes); !why.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) throw ScenarioError(path, 1, 1, "cannot open scenario file");
+    throw ScenarioError(path, 1, 1, "scenario file " + why);
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ScenarioError(path, 1, 1, "cannot open scenario file");
   std::ostringstream content;
@@ -493,12 +539,15 @@ Scenario load_scenario(const std::string& path) {
     if (sc.name.empty()) r.fail(*n, "'name' must not be empty");
   }
   sc.description = r.optional_string(root, "description", top).value_or("");
-  sc.duration_s = r.positive(r.required_number_node(root, "duration_s", top), "duration_s", top);
+  {
+    const toml::node& d = r.required_number_node(root, "duration_s", top);
+    sc.duration_s = r.positive(d, "duration_s", top);
+    r.in_range(d, "duration_s", top, kMinDuration_s, kMaxDuration_s, " s");
+  }
 
   const toml::table& start = r.required_table(root, "start", "[start]", top);
   r.only_keys(start, {"flow_lpm"}, "[start]");
-  sc.start_flow_m3_s =
-      lpm_to_m3_s(r.non_negative(r.required_number_node(start, "flow_lpm", "[start]"), "flow_lpm", "[start]"));
+  sc.start_flow_m3_s = lpm_to_m3_s(r.flow_lpm(r.required_number_node(start, "flow_lpm", "[start]"), "flow_lpm", "[start]"));
 
   read_command(r, root, sc);
   read_plant_errors(r, root, sc);

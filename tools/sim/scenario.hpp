@@ -16,6 +16,27 @@
 namespace fuelpump::sim {
 
 inline constexpr double kM3sPerLpm = 1.0e-3 / 60.0;  // 1 L/min in m3/s
+
+// Limits of a scenario file (checked by load_scenario, errors at the value):
+// Every flow (start, steps, ramps, csv profile, metrics) is in [0, max_flow_lpm()],
+// the FuelCommand frame's FlowDemand range (hal/protocol/fuelpump.dbc): the bus
+// could not carry more, and would clamp it.
+double max_flow_lpm();
+// A run is one of the paper's seconds-long transients: at most kMaxDuration_s
+// (1.2 million PWM periods); at least kMinDuration_s (a few PWM periods for the metrics).
+inline constexpr double kMinDuration_s = 1.0e-3;
+inline constexpr double kMaxDuration_s = 60.0;
+// Plant errors: each rel in [kMinRelError, kMaxRelError] (the plant's value 0.1x
+// to 10x the controller's); psi_abs_Wb in [kMinPsiAbs_Wb, kMaxPsiAbs_Wb] (about
+// 0.1x to 10x the paper's 0.05 Wb).
+inline constexpr double kMinRelError = -0.9;
+inline constexpr double kMaxRelError = 9.0;
+inline constexpr double kMinPsiAbs_Wb = -0.045;
+inline constexpr double kMaxPsiAbs_Wb = 0.45;
+// The scenario file and its csv profile are regular files of at most these sizes
+// (a device such as /dev/zero, a FIFO or a folder is an error, never read).
+inline constexpr std::uintmax_t kMaxScenarioFileBytes = 1u << 20;
+inline constexpr std::uintmax_t kMaxProfileFileBytes = 64u << 20;
 inline constexpr double lpm_to_m3_s(double lpm) { return lpm * kM3sPerLpm; }
 inline constexpr double m3_s_to_lpm(double m3_s) { return m3_s / kM3sPerLpm; }
 

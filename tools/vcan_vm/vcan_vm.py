@@ -476,6 +476,109 @@ def run_segment(files: list[tuple[Path, str]], command: list[str], env: list[str
     c.write_gz(out, level=1)
 
 
+# --------------------------------------------------------------------------- accelerator
+
+# A /dev/kvm that opens is no proof that a guest runs (nested virtualisation: the guest
+# hangs with an empty console, and "-accel kvm -accel tcg" does not fall back, since KVM
+# opened fine). So a short probe boot decides, once per machine boot: the kernel under
+# KVM alone must reach /init (its "booted" marker) within a few seconds, else TCG.
+ACCEL_ENV = "FUELPUMP_VCAN_ACCEL"                  # tcg | kvm: no probe
+PROBE_ACCEL_ENV = "FUELPUMP_VCAN_PROBE_ACCEL"      # tests: the accelerator the probe tries
+PROBE_DEADLINE_ENV = "FUELPUMP_VCAN_PROBE_DEADLINE_S"  # tests: the probe's deadline (0: fails at once)
+PROBE_DEADLINE_S = 8.0  # a working KVM boot reaches /init in about a second
+
+
+def machine_key(extra: str) -> str:
+    """Same machine, same boot, same QEMU and guest kernel: same answer."""
+    h = hashlib.sha256()
+    try:
+        boot_id = Path("/proc/sys/kernel/random/boot_id").read_text().strip()
+    except OSError:
+        boot_id = "no-boot-id"
+    qemu = shutil.which("qemu-system-x86_64") or ""
+    qstat = os.stat(qemu) if qemu else None
+    h.update(f"{socket.gethostname()}\n{os.uname().release}\n{boot_id}\n{qemu}\n"
+             f"{qstat.st_mtime_ns if qstat else 0}\n{extra}\n".encode())
+    return h.hexdigest()[:16]
+
+
+def probe_kvm(kernel: Path, base: Path, accel: str, deadline_s: float, workdir: Path) -> tuple[bool, str]:
+    """Boots the kernel under `accel` alone with the base initramfs and a no-op command;
+    True if it reached /init within the deadline."""
+    seg = workdir / "probe.cpio.gz"
+    run_segment([], ["true"], [], None, seg)
+    initrd = workdir / "probe-initrd.img"
+    with open(initrd, "wb") as o:
+        for part in (base, seg):
+            with open(part, "rb") as i:
+                shutil.copyfileobj(i, o)
+    console = workdir / "probe-console.log"
+    console.touch()
+    if deadline_s <= 0:
+        return False, "probe deadline 0 s"
+    cmd = ["timeout", "--kill-after=2", f"{deadline_s:g}", "qemu-system-x86_64", "-accel", accel,
+           "-machine", "pc", "-m", "256", "-nodefaults", "-display", "none", "-no-reboot",
+           "-device", "isa-debug-exit,iobase=0xf4,iosize=0x04", "-serial", f"file:{console}",
+           "-serial", "null", "-serial", "null", "-kernel", str(kernel), "-initrd", str(initrd),
+           "-append", KERNEL_CMDLINE]
+    t0 = time.monotonic()
+    r = subprocess.run(cmd, stdin=subprocess.DEVNULL, capture_output=True, text=True)
+    took = time.monotonic() - t0
+    markers = MARKER_RE.findall(console.read_text(errors="replace"))
+    if "booted" in markers:
+        return True, f"a probe guest reached /init in {took:.1f} s under -accel {accel}"
+    if r.returncode in (124, 137):
+        return False, f"a probe guest under -accel {accel} did not reach /init within {deadline_s:g} s"
+    said = (r.stderr or r.stdout).strip().splitlines()
+    return False, (f"a probe guest under -accel {accel} failed (exit {r.returncode})"
+                   + (f": {said[-1]}" if said else ""))
+
+
+def choose_accel(cache: "Cache", kernel: Path, base: Path) -> tuple[str, str]:
+    """("kvm" | "tcg", why). FUELPUMP_VCAN_ACCEL overrides; else the cached or a new probe."""
+    forced = os.environ.get(ACCEL_ENV, "")
+    if forced:
+        if forced not in ("kvm", "tcg"):
+            raise RunnerError(f"{ACCEL_ENV}={forced!r}: expected tcg or kvm")
+        return forced, f"{ACCEL_ENV}={forced}"
+    if not os.access("/dev/kvm", os.R_OK | os.W_OK):
+        return "tcg", "no usable /dev/kvm"
+    accel = os.environ.get(PROBE_ACCEL_ENV, "kvm")
+    try:
+        deadline_s = float(os.environ.get(PROBE_DEADLINE_ENV, PROBE_DEADLINE_S))
+    except ValueError:
+        raise RunnerError(f"{PROBE_DEADLINE_ENV}: expected a number of seconds") from None
+    if not deadline_s >= 0 or deadline_s > 600:
+        raise RunnerError(f"{PROBE_DEADLINE_ENV}: expected a number of seconds in [0, 600]")
+    key = machine_key(f"{kernel}\n{accel}\n{deadline_s:g}")
+    result = cache.root / "accel" / f"probe-{key}.json"
+
+    def cached() -> tuple[str, str] | None:
+        try:
+            d = json.loads(result.read_text())
+            return d["accel"], d["why"] + " (cached probe)"
+        except (OSError, ValueError, KeyError):
+            return None
+
+    if (c := cached()) is not None:
+        return c
+    # One probe at a time: concurrent runners wait here, then read the answer.
+    with locked(cache.root / "accel" / ".lock"):
+        if (c := cached()) is not None:
+            return c
+        work = cache.mktemp("probe-")
+        try:
+            ok, why = probe_kvm(kernel, base, accel, deadline_s, work)
+        finally:
+            shutil.rmtree(work, ignore_errors=True)
+        choice = "kvm" if ok else "tcg"
+        why = why if ok else f"KVM unusable: {why}"
+        tmp = result.with_name(f".{result.name}.{os.getpid()}.tmp")
+        tmp.write_text(json.dumps({"accel": choice, "why": why}) + "\n")
+        os.rename(tmp, result)  # atomic: a reader sees the whole answer or none
+        return choice, why
+
+
 # --------------------------------------------------------------------------- VM
 
 class Follower(threading.Thread):
@@ -536,7 +639,9 @@ def run_vm(args, command: list[str]) -> int:
         console, out, err = rundir / "console.log", rundir / "stdout.log", rundir / "stderr.log"
         for p in (console, out, err):
             p.touch()
-        accel = ["-accel", "kvm", "-accel", "tcg"] if os.access("/dev/kvm", os.W_OK) else ["-accel", "tcg"]
+        accel_name, accel_why = choose_accel(cache, kdir / meta["kernel"], base)
+        log(f"accelerator: {accel_name} ({accel_why})")
+        accel = ["-accel", accel_name]
         qemu = [
             "qemu-system-x86_64", *accel, "-machine", "pc", "-m", str(args.memory),
             "-nodefaults", "-display", "none", "-no-reboot",

@@ -10,46 +10,64 @@
 //                "vcan0" for UDP, so logs of both transports look the same)
 //   --ready-file PATH  created once the bus is open (so a script can start senders)
 //   --id HEX     receive only these identifiers (repeatable)
+//   (HEX: 11-bit, or 29-bit when above 7FF or written with 8 digits)
 // Prints one candump -L line per frame to stdout (kernel time stamps) and exits 0;
 // 1 on a bus error, 2 on bad usage. For a UDP bus, the senders must list its port
 // among their peers (see hal/README.md).
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <string>
 
+#include "fuelpump/cli/cli.hpp"
 #include "fuelpump/hal/bus_factory.hpp"
 #include "fuelpump/hal/candump_log.hpp"
 
 namespace fh = fuelpump::hal;
 
+namespace {
+
+// Receive timeouts are int microseconds: the longest -T that fits.
+constexpr long kMaxTimeoutMs = 2'147'483;
+
+// A CAN identifier in hex ("123", "0x123"): 11-bit, or 29-bit (stored with
+// kCanEffFlag, as the bus reports it) when above 0x7FF or written with 8 digits.
+CLI::Validator can_id_hex() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::string digits = text;
+        if (digits.size() > 2 && digits[0] == '0' && (digits[1] == 'x' || digits[1] == 'X')) digits.erase(0, 2);
+        if (digits.empty() || digits.size() > 8 ||
+            digits.find_first_not_of("0123456789abcdefABCDEF") != std::string::npos) {
+          return "'" + text + "' is not a hexadecimal CAN identifier";
+        }
+        const unsigned long v = std::strtoul(digits.c_str(), nullptr, 16);
+        if (v > 0x1FFFFFFFUL) return "'" + text + "' is above the 29-bit maximum 1FFFFFFF";
+        std::uint32_t id = static_cast<std::uint32_t>(v);
+        if (v > 0x7FFUL || digits.size() == 8) id |= fh::kCanEffFlag;
+        text = std::to_string(id);
+        return std::string();
+      },
+      "HEX", "CAN_ID");
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
   std::string spec, iface, ready;
   long count = -1, timeout_ms = -1;
   fh::BusOptions opt;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&]() -> const char* { return i + 1 < argc ? argv[++i] : nullptr; };
-    const char* v = nullptr;
-    if (a == "-n" && (v = value()) != nullptr) {
-      count = std::strtol(v, nullptr, 10);
-    } else if (a == "-T" && (v = value()) != nullptr) {
-      timeout_ms = std::strtol(v, nullptr, 10);
-    } else if (a == "--iface" && (v = value()) != nullptr) {
-      iface = v;
-    } else if (a == "--ready-file" && (v = value()) != nullptr) {
-      ready = v;
-    } else if (a == "--id" && (v = value()) != nullptr) {
-      opt.rx_ids.push_back(static_cast<std::uint32_t>(std::strtoul(v, nullptr, 16)));
-    } else if (spec.empty() && !a.empty() && a[0] != '-') {
-      spec = a;
-    } else {
-      std::fprintf(stderr,
-                   "usage: fuelpump-candump BUS [-n COUNT] [-T TIMEOUT_MS] [--iface NAME] [--ready-file PATH] "
-                   "[--id HEX]...\n  BUS: %s\n",
-                   fh::kBusSpecSyntax);
-      return 2;
-    }
-  }
+  CLI::App app{std::string("candump -L for any transport make_bus() opens.\n  BUS: ") + fh::kBusSpecSyntax,
+               "fuelpump-candump"};
+  app.add_option("bus", spec, "the bus to listen on (listen-only is enough)");
+  app.add_option("-n", count, "stop after COUNT frames (default: run until the timeout or forever)")
+      ->check(CLI::Range(0L, std::numeric_limits<long>::max()));
+  app.add_option("-T", timeout_ms, "stop when no frame arrived for MS milliseconds (default: never)")
+      ->check(CLI::Range(0L, kMaxTimeoutMs));
+  app.add_option("--iface", iface, "interface column of the log (default: the SocketCAN interface, or vcan0)");
+  app.add_option("--ready-file", ready, "created once the bus is open (so a script can start senders)");
+  app.add_option("--id", opt.rx_ids, "receive only these identifiers (repeatable)")->transform(can_id_hex());
+  if (const int rc = fuelpump::cli::parse(app, argc, argv); rc >= 0) return rc;
   if (spec.empty()) {
     std::fprintf(stderr, "fuelpump-candump: no bus given (%s)\n", fh::kBusSpecSyntax);
     return 2;
@@ -62,7 +80,10 @@ int main(int argc, char** argv) {
   if (iface.empty()) iface = spec.compare(0, 10, "socketcan:") == 0 ? spec.substr(10) : "vcan0";
   if (!ready.empty()) {
     std::FILE* f = std::fopen(ready.c_str(), "w");
-    if (f != nullptr) std::fclose(f);
+    if (f == nullptr || std::fclose(f) != 0) {
+      std::fprintf(stderr, "fuelpump-candump: --ready-file: cannot create %s\n", ready.c_str());
+      return 1;
+    }
   }
   fh::CandumpWriter out(stdout, iface);
   const int wait_us = timeout_ms < 0 ? -1 : static_cast<int>(timeout_ms * 1000);

@@ -2,8 +2,11 @@
 
 #include <cctype>
 #include <cerrno>
+#include <climits>
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 
@@ -57,18 +60,33 @@ class Cursor {
     errno = 0;
     const double v = std::strtod(t.c_str(), &end);
     if (end == nullptr || *end != '\0') return false;
+    if (!std::isfinite(v)) {  // 1e999: strtod's HUGE_VAL is not the number written
+      range_error_ = t + " is not a finite number";
+      return false;
+    }
     if (text != nullptr) *text = t;
     *value = v;
     return true;
   }
-  bool unsigned_int(unsigned long long* out) {
+  // Digits up to `max`; a larger value (strtoull saturates, a cast would
+  // truncate) is false with range_error() set.
+  bool unsigned_int(unsigned long long* out, unsigned long long max = ULLONG_MAX) {
     skip_space();
     const std::size_t b = i_;
     while (i_ < s_.size() && std::isdigit(static_cast<unsigned char>(s_[i_])) != 0) ++i_;
     if (i_ == b) return false;
-    *out = std::strtoull(s_.substr(b, i_ - b).c_str(), nullptr, 10);
+    const std::string t = s_.substr(b, i_ - b);
+    errno = 0;
+    const unsigned long long v = std::strtoull(t.c_str(), nullptr, 10);
+    if (errno == ERANGE || v > max) {
+      range_error_ = t + " is above the maximum " + std::to_string(max);
+      return false;
+    }
+    *out = v;
     return true;
   }
+  // -9223372036854775808 ... 9223372036854775807; the magnitude is negated in
+  // unsigned arithmetic (negating LLONG_MIN's magnitude as a long long overflows).
   bool signed_int(long long* out) {
     skip_space();
     bool neg = false;
@@ -76,11 +94,17 @@ class Cursor {
       neg = true;
       ++i_;
     }
+    const unsigned long long max_mag = static_cast<unsigned long long>(LLONG_MAX) + (neg ? 1ULL : 0ULL);
     unsigned long long u = 0;
-    if (!unsigned_int(&u)) return false;
-    *out = neg ? -static_cast<long long>(u) : static_cast<long long>(u);
+    if (!unsigned_int(&u, max_mag)) {
+      if (!range_error_.empty()) range_error_ = (neg ? "-" : "") + range_error_;
+      return false;
+    }
+    *out = neg ? (u == max_mag ? LLONG_MIN : -static_cast<long long>(u)) : static_cast<long long>(u);
     return true;
   }
+  // Why the last number was refused although it was one (empty: it was not one).
+  const std::string& range_error() const { return range_error_; }
   bool quoted(std::string* out) {
     skip_space();
     if (i_ >= s_.size() || s_[i_] != '"') return false;
@@ -108,7 +132,20 @@ class Cursor {
  private:
   const std::string& s_;
   std::size_t i_ = 0;
+  std::string range_error_;
 };
+
+// Identifiers as a DBC writes them: 11-bit, or 29-bit with bit 31 set; and the
+// pseudo-message of signals without a message (VECTOR__INDEPENDENT_SIG_MSG).
+constexpr unsigned long long kDbcExtendedFlag = 0x80000000ULL;
+constexpr unsigned long long kDbcIndependentSignals = 0xC0000000ULL;
+bool valid_message_id(unsigned long long id) {
+  if (id == kDbcIndependentSignals) return true;
+  if ((id & kDbcExtendedFlag) != 0U) return (id & ~kDbcExtendedFlag) <= 0x1FFFFFFFULL;
+  return id <= 0x7FFULL;
+}
+constexpr unsigned long long kMaxMessageBytes = 64;  // CAN FD
+constexpr std::uintmax_t kMaxFileBytes = 16U << 20U;
 
 std::string unquote(const std::string& v) {
   if (v.size() >= 2 && v.front() == '"' && v.back() == '"') return v.substr(1, v.size() - 2);
@@ -206,15 +243,15 @@ bool parse(const std::string& text, File* out, std::string* error) {
   std::string& err = error != nullptr ? *error : dummy;
   bool in_ns = false;
   for (const Statement& st : statements(text)) {
+    Cursor c(st.text);
     auto bad = [&](const std::string& what) {
-      err = "line " + std::to_string(st.line) + ": " + what;
+      err = "line " + std::to_string(st.line) + ": " + (c.range_error().empty() ? what : c.range_error() + ": " + what);
       return false;
     };
     // The NS_ block: indented keyword names up to the first unindented line.
     const bool indented = !st.text.empty() && (st.text[0] == ' ' || st.text[0] == '\t');
     if (in_ns && indented) continue;
     in_ns = false;
-    Cursor c(st.text);
     std::string kw;
     if (!c.ident(&kw)) return bad("a DBC keyword expected");
     if (kw == "NS_") {
@@ -231,9 +268,13 @@ bool parse(const std::string& text, File* out, std::string* error) {
     } else if (kw == "BO_") {
       Message m;
       unsigned long long id = 0, len = 0;
-      if (!c.unsigned_int(&id) || !c.ident(&m.name) || !c.expect(':') || !c.unsigned_int(&len) ||
-          !c.ident(&m.sender)) {
-        return bad("BO_ <id> <name>: <length> <sender> expected");
+      if (!c.unsigned_int(&id, 0xFFFFFFFFULL) || !c.ident(&m.name) || !c.expect(':') ||
+          !c.unsigned_int(&len, kMaxMessageBytes) || !c.ident(&m.sender)) {
+        return bad("BO_ <id> <name>: <length> <sender> expected (id 32 bits, length at most 64 bytes)");
+      }
+      if (!valid_message_id(id)) {
+        return bad("BO_ " + m.name + ": id " + std::to_string(id) +
+                   " is neither 11-bit (at most 2047) nor 29-bit with bit 31 set");
       }
       m.id = static_cast<std::uint32_t>(id);
       m.length = static_cast<unsigned>(len);
@@ -246,9 +287,16 @@ bool parse(const std::string& text, File* out, std::string* error) {
       if (!c.ident(&s.name)) return bad("SG_ needs a name");
       if (!c.expect(':')) return bad("SG_ " + s.name + ": multiplexed signals are not supported (or ':' missing)");
       unsigned long long start = 0, len = 0, order = 0;
-      if (!c.unsigned_int(&start) || !c.expect('|') || !c.unsigned_int(&len) || !c.expect('@') ||
-          !c.unsigned_int(&order)) {
-        return bad("SG_ " + s.name + ": start|length@order expected");
+      if (!c.unsigned_int(&start, kMaxMessageBytes * 8U - 1U) || !c.expect('|') || !c.unsigned_int(&len, 64) ||
+          !c.expect('@') || !c.unsigned_int(&order, 1)) {
+        return bad("SG_ " + s.name + ": start|length@order expected (start 0..511, length 1..64, order 0 or 1)");
+      }
+      if (len == 0) return bad("SG_ " + s.name + ": length 0");
+      // Intel: the bits start .. start+len-1 must lie in the message; Motorola
+      // (counted from the MSB) at least its start bit.
+      if ((order == 1 ? start + len : start + 1U) > 8U * current->length) {
+        return bad("SG_ " + s.name + ": bits " + std::to_string(start) + "|" + std::to_string(len) +
+                   " beyond the message's " + std::to_string(current->length) + " bytes");
       }
       s.start_bit = static_cast<unsigned>(start);
       s.length = static_cast<unsigned>(len);
@@ -262,6 +310,7 @@ bool parse(const std::string& text, File* out, std::string* error) {
           !c.number(&s.offset_text, &s.offset) || !c.expect(')')) {
         return bad("SG_ " + s.name + ": (factor,offset) expected");
       }
+      if (s.factor == 0.0) return bad("SG_ " + s.name + ": factor 0");
       if (!c.expect('[') || !c.number(&s.min_text, &s.min) || !c.expect('|') || !c.number(&s.max_text, &s.max) ||
           !c.expect(']')) {
         return bad("SG_ " + s.name + ": [min|max] expected");
@@ -278,8 +327,9 @@ bool parse(const std::string& text, File* out, std::string* error) {
     } else if (kw == "SIG_VALTYPE_") {
       unsigned long long id = 0, vt = 0;
       std::string name;
-      if (!c.unsigned_int(&id) || !c.ident(&name) || !c.expect(':') || !c.unsigned_int(&vt) || !c.expect(';')) {
-        return bad("SIG_VALTYPE_ <id> <signal> : <type>; expected");
+      if (!c.unsigned_int(&id, 0xFFFFFFFFULL) || !c.ident(&name) || !c.expect(':') || !c.unsigned_int(&vt, 2) ||
+          !c.expect(';')) {
+        return bad("SIG_VALTYPE_ <id> <signal> : <type>; expected (type 0, 1 or 2)");
       }
       Message* m = find_message(f, static_cast<std::uint32_t>(id));
       Signal* s = m != nullptr ? find_signal(*m, name) : nullptr;
@@ -307,14 +357,14 @@ bool parse(const std::string& text, File* out, std::string* error) {
         if (!found) return bad("CM_ for an unknown node " + node);
       } else if (what == "BO_") {
         unsigned long long id = 0;
-        if (!c.unsigned_int(&id) || !c.quoted(&comment)) return bad("CM_ BO_ <id> \"text\" expected");
+        if (!c.unsigned_int(&id, 0xFFFFFFFFULL) || !c.quoted(&comment)) return bad("CM_ BO_ <id> \"text\" expected");
         Message* m = find_message(f, static_cast<std::uint32_t>(id));
         if (m == nullptr) return bad("CM_ for an unknown message " + std::to_string(id));
         m->comment = comment;
       } else if (what == "SG_") {
         unsigned long long id = 0;
         std::string name;
-        if (!c.unsigned_int(&id) || !c.ident(&name) || !c.quoted(&comment)) {
+        if (!c.unsigned_int(&id, 0xFFFFFFFFULL) || !c.ident(&name) || !c.quoted(&comment)) {
           return bad("CM_ SG_ <id> <signal> \"text\" expected");
         }
         Message* m = find_message(f, static_cast<std::uint32_t>(id));
@@ -335,14 +385,14 @@ bool parse(const std::string& text, File* out, std::string* error) {
       if (!c.ident(&what)) return bad("BA_ object type expected");
       if (what != "BO_") continue;  // node / signal attributes: not used
       unsigned long long id = 0;
-      if (!c.unsigned_int(&id)) return bad("BA_ \"" + name + "\" BO_ <id> expected");
+      if (!c.unsigned_int(&id, 0xFFFFFFFFULL)) return bad("BA_ \"" + name + "\" BO_ <id> expected");
       Message* m = find_message(f, static_cast<std::uint32_t>(id));
       if (m == nullptr) return bad("BA_ for an unknown message " + std::to_string(id));
       m->attributes[name] = unquote(c.rest_until_semicolon());
     } else if (kw == "VAL_") {
       unsigned long long id = 0;
       std::string name;
-      if (!c.unsigned_int(&id) || !c.ident(&name)) return bad("VAL_ <id> <signal> expected");
+      if (!c.unsigned_int(&id, 0xFFFFFFFFULL) || !c.ident(&name)) return bad("VAL_ <id> <signal> expected");
       Message* m = find_message(f, static_cast<std::uint32_t>(id));
       Signal* s = m != nullptr ? find_signal(*m, name) : nullptr;
       if (s == nullptr) return bad("VAL_ for an unknown signal " + std::to_string(id) + " " + name);
@@ -362,6 +412,16 @@ bool parse(const std::string& text, File* out, std::string* error) {
 }
 
 bool load(const std::string& path, File* out, std::string* error) {
+  // A device or FIFO would be read forever; a DBC of a whole vehicle is a few MB.
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) {
+    if (error != nullptr) *error = path + ": not a regular file (or missing)";
+    return false;
+  }
+  if (std::filesystem::file_size(path, ec) > kMaxFileBytes) {
+    if (error != nullptr) *error = path + ": larger than " + std::to_string(kMaxFileBytes) + " bytes";
+    return false;
+  }
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     if (error != nullptr) *error = "cannot open " + path;

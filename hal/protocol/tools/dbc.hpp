@@ -57,7 +57,9 @@ struct File {
   const Message* message(const std::string& name) const;
 };
 
-// false with "line N: what" in *error.
+// false with "line N: what" in *error; every number is range-checked (ids 11-bit or
+// 29-bit with bit 31 set, lengths up to 64 bytes, signals inside their message,
+// VAL_ values in int64). load(): a regular file of at most 16 MiB.
 bool parse(const std::string& text, File* out, std::string* error);
 bool load(const std::string& path, File* out, std::string* error);
 

@@ -16,6 +16,7 @@
 #include <thread>
 #include <vector>
 
+#include "fuelpump/cli/cli.hpp"
 #include "fuelpump/core/drive.hpp"
 #include "fuelpump/rt/options.hpp"
 #include "fuelpump/rt/periodic.hpp"
@@ -31,19 +32,6 @@ namespace rl = fuelpump::rtloop;
 namespace {
 
 constexpr auto kDrainPoll = std::chrono::milliseconds(5);
-
-void usage(std::FILE* f) {
-  std::fprintf(f,
-               "usage: fuelpump-rtloop [options]\n"
-               "Runs Drive<float>::step alone at the loop rate on a synthetic 56 L/min sensor stream\n"
-               "and prints a JSON timing report on stdout.\n"
-               "  --controller pi|smc|pasmc  current-loop controller (default pasmc)\n"
-               "  --json FILE                write the report to FILE instead of stdout\n"
-               "  --hist-csv FILE            write every histogram bin (CSV) for plotting\n"
-               "  --events FILE              write the missed cycles (CSV), drained by a non-RT thread\n"
-               "%s",
-               rt::loop_options_help());
-}
 
 std::string fixed(double v, int digits) {
   std::ostringstream o;
@@ -70,37 +58,24 @@ void keep_off_cpu(std::thread& t, int cpu) {
 
 int main(int argc, char** argv) {
   rt::LoopOptions opt;
-  std::vector<std::string> rest;
-  std::string error;
-  if (!rt::parse_loop_options(argc, argv, opt, rest, error)) {
+  CLI::App app{"Runs Drive<float>::step alone at the loop rate on a synthetic 56 L/min sensor stream\n"
+               "and prints a JSON timing report on stdout.",
+               "fuelpump-rtloop"};
+  std::string controller_name = "pasmc";
+  std::string json_path, csv_path, events_path;
+  app.add_option("--controller", controller_name, "current-loop controller (default pasmc)")
+      ->check(CLI::IsMember({"pi", "smc", "pasmc"}));
+  app.add_option("--json", json_path, "write the report to FILE instead of stdout");
+  app.add_option("--hist-csv", csv_path, "write every histogram bin (CSV) for plotting");
+  app.add_option("--events", events_path, "write the missed cycles (CSV), drained by a non-RT thread");
+  rt::add_loop_options(app, opt);
+  if (const int rc = fuelpump::cli::parse(app, argc, argv); rc >= 0) return rc;
+  if (const std::string error = rt::loop_options_error(opt); !error.empty()) {
     std::fprintf(stderr, "fuelpump-rtloop: %s\n", error.c_str());
     return 2;
   }
   fc::ControllerKind controller = fc::ControllerKind::kPasmc;
-  std::string json_path, csv_path, events_path;
-  for (std::size_t i = 0; i < rest.size(); ++i) {
-    const std::string& a = rest[i];
-    const bool has_value = i + 1 < rest.size();
-    if (a == "--help" || a == "-h") {
-      usage(stdout);
-      return 0;
-    } else if (a == "--controller" && has_value) {
-      if (!rl::parse_controller(rest[++i].c_str(), controller)) {
-        std::fprintf(stderr, "fuelpump-rtloop: --controller: '%s' is not pi, smc or pasmc\n", rest[i].c_str());
-        return 2;
-      }
-    } else if (a == "--json" && has_value) {
-      json_path = rest[++i];
-    } else if (a == "--hist-csv" && has_value) {
-      csv_path = rest[++i];
-    } else if (a == "--events" && has_value) {
-      events_path = rest[++i];
-    } else {
-      std::fprintf(stderr, "fuelpump-rtloop: unknown or incomplete argument '%s'\n", a.c_str());
-      usage(stderr);
-      return 2;
-    }
-  }
+  (void)rl::parse_controller(controller_name.c_str(), controller);  // IsMember checked the name
 
   // Everything the loop touches is built here, before it starts.
   rt::PeriodicConfig pc = opt.periodic();

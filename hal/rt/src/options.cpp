@@ -1,8 +1,11 @@
 #include "fuelpump/rt/options.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <string>
+
+#include "fuelpump/cli/cli.hpp"
 
 namespace fuelpump::rt {
 
@@ -16,11 +19,16 @@ bool parse_double(const std::string& s, double& v) {
 bool parse_int(const std::string& s, long long& v) {
   if (s.empty()) return false;
   char* end = nullptr;
+  errno = 0;
   v = std::strtoll(s.c_str(), &end, 10);
-  return end != nullptr && *end == '\0';
+  return end != nullptr && *end == '\0' && errno != ERANGE;  // ERANGE: saturated, not the number typed
 }
 
 namespace {
+
+constexpr double kMaxDurationS = 7.0 * 86400.0;
+constexpr double kMaxLoopTimeUs = 1e6;
+constexpr std::int64_t kMaxTimerSlackNs = 10'000'000;
 
 // "10", "10s", "500ms", "250us", "2min" -> seconds
 bool parse_duration_s(const std::string& s, double& v) {
@@ -66,97 +74,72 @@ RtThreadConfig LoopOptions::thread() const {
   return t;
 }
 
+void add_loop_options(CLI::App& app, LoopOptions& out) {
+  namespace cli = fuelpump::cli;
+  // A duration with its unit, turned into seconds before CLI11 converts it.
+  const CLI::Validator duration(
+      [](std::string& text) -> std::string {
+        double v = 0.0;
+        if (!parse_duration_s(text, v)) return "'" + text + "' is not a positive duration (10, 10s, 500ms, 2min)";
+        if (v > kMaxDurationS) return "'" + text + "' is longer than a week";
+        text = CLI::detail::to_string(v);
+        return std::string();
+      },
+      "DURATION (10, 10s, 500ms, 2min)", "DURATION");
+  app.add_option("--duration", out.duration_s, "run length: 10, 10s, 500ms, 2min (default 10 s)")
+      ->transform(duration);
+  app.add_option("--rate-hz", out.rate_hz, "loop rate (default 20000)")->check(cli::finite_range(1.0, 1e6));
+  app.add_option("--cpu", out.cpu, "pin to CPU N; -1 or none: not pinned (default 1)")
+      ->transform(CLI::Transformer({{"none", "-1"}}))
+      ->check(CLI::Range(-1, 4095));
+  app.add_option("--priority", out.priority, "SCHED_FIFO priority 1..99; 0: SCHED_OTHER (default 80)")
+      ->check(CLI::Range(0, 99));
+  // Times in us up to one second: beyond, the loop is no longer a control loop (and
+  // 1e300 us would not fit the driver's int64 nanoseconds).
+  app.add_option("--hybrid-spin-us", out.hybrid_spin_us, "sleep to deadline - U, then spin (default 0: plain sleep)")
+      ->check(cli::finite_range(0.0, kMaxLoopTimeUs));
+  app.add_option("--deadline-threshold-us", out.deadline_threshold_us,
+                 "a wake-up later than U is a miss (default: half the period)")
+      ->check(cli::finite_range(0.0, kMaxLoopTimeUs));
+  app.add_option("--slow-budget-us", out.slow_budget_us,
+                 "slow cycle must end within U of its start (default: one period)")
+      ->check(cli::finite_range(0.0, kMaxLoopTimeUs));
+  app.add_option("--prefault-kib", out.prefault_kib, "stack to prefault (default 256; 0: off)")
+      ->check(CLI::Range(std::size_t{0}, std::size_t{65536}));
+  app.add_option("--timer-slack-ns", out.timer_slack_ns,
+                 "timer slack of the loop thread, at most 10 ms (default 1; 0: kernel default)")
+      ->check(CLI::Range(std::int64_t{0}, kMaxTimerSlackNs));
+  app.add_flag_callback("--no-mlock", [&out] { out.lock_memory = false; }, "do not mlockall");
+  app.add_flag_callback("--no-dma-latency", [&out] { out.dma_latency_zero = false; },
+                        "do not hold /dev/cpu_dma_latency at 0");
+  app.add_flag_callback("--unprivileged", [&out] { out.force_unprivileged = true; },
+                        "take the no-privilege path even when privileged");
+}
+
+std::string loop_options_error(const LoopOptions& o) {
+  const PeriodicConfig c = o.periodic();
+  if (c.periods == 0) return "--duration is shorter than one period";
+  if (c.spin_margin_ns >= c.period_ns) return "--hybrid-spin-us must be shorter than the period";
+  return std::string();
+}
+
 bool parse_loop_options(int argc, const char* const* argv, LoopOptions& out, std::vector<std::string>& rest,
                         std::string& error) {
-  for (int i = 1; i < argc; ++i) {
-    std::string arg = argv[i];
-    std::string value;
-    bool has_inline = false;
-    const std::size_t eq = arg.find('=');
-    if (arg.rfind("--", 0) == 0 && eq != std::string::npos) {
-      value = arg.substr(eq + 1U);
-      arg = arg.substr(0, eq);
-      has_inline = true;
-    }
-    auto take = [&](std::string& v) {
-      if (has_inline) {
-        v = value;
-        return true;
-      }
-      if (i + 1 >= argc) {
-        error = arg + " needs a value";
-        return false;
-      }
-      v = argv[++i];
-      return true;
-    };
-    auto bad = [&](const std::string& v, const char* what) {
-      error = arg + ": '" + v + "' is not " + what;
-      return false;
-    };
-    std::string v;
-    double d = 0.0;
-    long long n = 0;
-    if (arg == "--duration") {
-      if (!take(v)) return false;
-      if (!parse_duration_s(v, d)) return bad(v, "a positive duration (10, 10s, 500ms, 2min)");
-      out.duration_s = d;
-    } else if (arg == "--rate-hz") {
-      if (!take(v)) return false;
-      if (!parse_double(v, d) || d <= 0.0 || d > 1e6) return bad(v, "a rate in (0, 1e6] Hz");
-      out.rate_hz = d;
-    } else if (arg == "--cpu") {
-      if (!take(v)) return false;
-      if (v == "none") {
-        out.cpu = -1;
-      } else if (parse_int(v, n) && n >= -1 && n < 4096) {
-        out.cpu = static_cast<int>(n);
-      } else {
-        return bad(v, "a CPU index, -1 or none");
-      }
-    } else if (arg == "--priority") {
-      if (!take(v)) return false;
-      if (!parse_int(v, n) || n < 0 || n > 99) return bad(v, "a priority in 0..99 (0: SCHED_OTHER)");
-      out.priority = static_cast<int>(n);
-    } else if (arg == "--hybrid-spin-us") {
-      if (!take(v)) return false;
-      if (!parse_double(v, d) || d < 0.0) return bad(v, "a non-negative time in us");
-      out.hybrid_spin_us = d;
-    } else if (arg == "--deadline-threshold-us") {
-      if (!take(v)) return false;
-      if (!parse_double(v, d) || d < 0.0) return bad(v, "a non-negative time in us");
-      out.deadline_threshold_us = d;
-    } else if (arg == "--slow-budget-us") {
-      if (!take(v)) return false;
-      if (!parse_double(v, d) || d < 0.0) return bad(v, "a non-negative time in us");
-      out.slow_budget_us = d;
-    } else if (arg == "--prefault-kib") {
-      if (!take(v)) return false;
-      if (!parse_int(v, n) || n < 0 || n > 65536) return bad(v, "a size in 0..65536 KiB");
-      out.prefault_kib = static_cast<std::size_t>(n);
-    } else if (arg == "--timer-slack-ns") {
-      if (!take(v)) return false;
-      if (!parse_int(v, n) || n < 0) return bad(v, "a non-negative number of ns");
-      out.timer_slack_ns = n;
-    } else if (arg == "--no-mlock" && !has_inline) {
-      out.lock_memory = false;
-    } else if (arg == "--no-dma-latency" && !has_inline) {
-      out.dma_latency_zero = false;
-    } else if (arg == "--unprivileged" && !has_inline) {
-      out.force_unprivileged = true;
-    } else {
-      rest.push_back(argv[i]);
-    }
-  }
-  const PeriodicConfig c = out.periodic();
-  if (c.periods == 0) {
-    error = "--duration is shorter than one period";
+  CLI::App app{"loop options", argc > 0 ? argv[0] : "prog"};
+  app.allow_extras();
+  app.set_help_flag();  // --help is the caller's
+  LoopOptions parsed = out;
+  add_loop_options(app, parsed);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    error = e.what();
     return false;
   }
-  if (c.spin_margin_ns >= c.period_ns) {
-    error = "--hybrid-spin-us must be shorter than the period";
-    return false;
-  }
+  error = loop_options_error(parsed);
+  if (!error.empty()) return false;
+  out = parsed;
+  rest = app.remaining();
   return true;
 }
 

@@ -27,12 +27,36 @@
 
 namespace fuelpump::hal {
 
+// Why a transport dropped what it received (UDP: a datagram that is not a frame
+// of ours, e.g. a port scan or another program's traffic).
+enum class RxDropReason : std::uint8_t {
+  kWrongSize,       // not exactly one frame's datagram (short, long or truncated)
+  kBadFlags,        // unknown frame-kind flags
+  kReservedSet,     // reserved header bytes not 0
+  kMalformedFrame,  // identifier or length impossible for the frame kind
+  kPaddingSet,      // bytes beyond the length not 0
+};
+inline constexpr unsigned kRxDropReasonCount = 5;
+inline constexpr const char* to_string(RxDropReason r) {
+  switch (r) {
+    case RxDropReason::kWrongSize: return "wrong_size";
+    case RxDropReason::kBadFlags: return "bad_flags";
+    case RxDropReason::kReservedSet: return "reserved_set";
+    case RxDropReason::kMalformedFrame: return "malformed_frame";
+    case RxDropReason::kPaddingSet: return "padding_set";
+  }
+  return "?";
+}
+
 struct BusStats {
   std::uint64_t tx_frames = 0;
   std::uint64_t rx_frames = 0;       // delivered to the caller
   std::uint64_t tx_errors = 0;       // send() returned false
   std::uint64_t rx_dropped = 0;      // malformed on the wire (UDP: bad datagram), never delivered
   std::uint64_t rx_filtered = 0;     // well formed but not in the receive filter (user-space filters)
+  std::uint64_t rx_dropped_by[kRxDropReasonCount] = {};  // rx_dropped per RxDropReason (they sum to it)
+
+  std::uint64_t dropped(RxDropReason r) const { return rx_dropped_by[static_cast<unsigned>(r)]; }
 };
 
 class Bus {

@@ -20,6 +20,7 @@
 // open switches with diode conduction).
 #include <array>
 #include <cstdint>
+#include <stdexcept>
 
 #include "fuelpump/plant/noise.hpp"
 #include "fuelpump/plant/params.hpp"
@@ -108,6 +109,18 @@ struct PlantCounters {
   std::uint64_t disabled_steps = 0;  // periods with enable = false
 };
 
+// The state left every physical range (a variable became NaN or infinite, or the
+// rotor angle more than kMaxWrapTurns turns in one step): thrown by step() and
+// step_dq_voltage() instead of integrating on with NaN. The state stays at the
+// end of the last good period. Inputs that cause it are bad inputs.
+class PlantStateError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Beyond this many turns in one wrap the angle's last bits are gone: a diverged state.
+inline constexpr double kMaxWrapTurns = 1.0e12;
+
 class Plant {
  public:
   // Throws std::invalid_argument if validate_params(p) fails.
@@ -121,12 +134,16 @@ class Plant {
   // (boost pressure leaking through the pump), flowmeter settled, t = 0.
   void reset_standstill();
   // Any state; theta is wrapped, t and revolutions taken from s. With V_outlet = 0
-  // Po is recomputed from the algebraic outlet.
+  // Po is recomputed from the algebraic outlet. A non-finite field (or a theta of
+  // more than kMaxWrapTurns turns) throws std::invalid_argument; so does
+  // reset_steady with a flow that is negative, not finite, or gives such a state.
   void reset(const PlantState& s);
 
   SensorSample sample() const;                   // sensors at the current time
-  void step(const InverterCommand& cmd);         // one PWM period, command held
-  void step_dq_voltage(const DqVoltageCommand& cmd);  // one PWM period, voltages held
+  // One PWM period, command held. Throw PlantStateError if the state becomes non-finite.
+  void step(const InverterCommand& cmd);
+  // One PWM period, voltages held; non-finite voltages throw std::invalid_argument.
+  void step_dq_voltage(const DqVoltageCommand& cmd);
 
   const PlantState& state() const { return state_; }
   PlantOutputs outputs() const;
@@ -171,6 +188,7 @@ class Plant {
   void integrate_period();
   void after_reset();
   void draw_noise();
+  [[noreturn]] void diverged() const;  // throws PlantStateError
   OdeVector pack() const;
 
   PlantParams params_;

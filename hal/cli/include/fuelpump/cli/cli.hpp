@@ -10,10 +10,14 @@
 //
 // Integers: CLI11 rejects "3.7", "abc", "1abc", and a negative value for an
 // unsigned option; add CLI::Range for the bounds. Floating point: use
-// finite_range(), not CLI::Range, which lets NaN through.
+// finite_range(), not CLI::Range, which lets NaN through. Input files:
+// input_file(max_bytes), a regular file no larger than stated.
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <string>
+#include <system_error>
 
 #include <CLI/CLI.hpp>
 
@@ -48,6 +52,26 @@ inline CLI::Validator finite_range(double lo, double hi) {
         return std::string();
       },
       desc, "FINITE_RANGE");
+}
+
+// An input file: an existing regular file of at most max_bytes. A device
+// (/dev/zero), a FIFO or a directory would make a line reader hang or fail late;
+// the limit says up front how much a program reads into memory.
+inline CLI::Validator input_file(std::uintmax_t max_bytes) {
+  return CLI::Validator(
+      [max_bytes](std::string& path) -> std::string {
+        std::error_code ec;
+        const std::filesystem::file_status st = std::filesystem::status(path, ec);
+        if (ec || !std::filesystem::exists(st)) return "'" + path + "': no such file";
+        if (!std::filesystem::is_regular_file(st)) return "'" + path + "' is not a regular file";
+        const std::uintmax_t size = std::filesystem::file_size(path, ec);
+        if (ec) return "'" + path + "': cannot read its size";
+        if (size > max_bytes) {
+          return "'" + path + "' is larger than the limit of " + std::to_string(max_bytes) + " bytes";
+        }
+        return std::string();
+      },
+      "FILE", "INPUT_FILE");
 }
 
 }  // namespace fuelpump::cli

@@ -38,4 +38,10 @@ struct BusOpenResult {
 
 BusOpenResult make_bus(const std::string& spec, const BusOptions& opt = {});
 
+// One line of a bus's statistics for a program's exit summary: frames received
+// and sent, send errors, drops per reason (only the reasons that occurred) and
+// filtered frames, e.g.
+//   "bus udp:127.0.0.1:5101:5100: rx 10 frames, tx 10, tx errors 0, dropped 3 (wrong_size 2 bad_flags 1), filtered 0"
+std::string bus_stats_line(const Bus& bus);
+
 }  // namespace fuelpump::hal

@@ -45,6 +45,8 @@ inline constexpr std::uint8_t kDatagramFlagFdf = 0x04;
 // Frame <-> datagram (pure byte functions, no OS).
 void to_datagram(const CanFrame& f, std::uint8_t (&out)[kUdpDatagramSize]);
 bool from_datagram(const std::uint8_t* d, std::size_t n, CanFrame* out);  // false: malformed
+// The same, with why it is malformed in *why (when not null).
+bool from_datagram(const std::uint8_t* d, std::size_t n, CanFrame* out, RxDropReason* why);
 
 struct UdpEndpoint {
   std::string host = "127.0.0.1";     // dotted IPv4 address; both binding and peers

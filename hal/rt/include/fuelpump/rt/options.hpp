@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <CLI/CLI.hpp>
+
 #include "fuelpump/rt/periodic.hpp"
 #include "fuelpump/rt/rt_thread.hpp"
 
@@ -31,18 +33,30 @@ struct LoopOptions {
   RtThreadConfig thread() const;
 };
 
-// Takes the options above out of argv[1..argc); every other argument is kept in
-// `rest`, in order, for the caller. False, with `error` set, on a bad value.
+// Adds the options above to a program's parser (fuelpump/cli/cli.hpp), typed and
+// range-checked, writing into `out`. After a successful parse, call
+// loop_options_error() for what one option alone cannot check.
+void add_loop_options(CLI::App& app, LoopOptions& out);
+
+// Empty if the options fit together (at least one period, spin shorter than a
+// period), else the error naming the option.
+std::string loop_options_error(const LoopOptions& o);
+
+// The same options on a parser of their own: takes them out of argv[1..argc);
+// every other argument is kept in `rest`, in order, for the caller. False, with
+// `error` set, on a bad value.
 bool parse_loop_options(int argc, const char* const* argv, LoopOptions& out, std::vector<std::string>& rest,
                         std::string& error);
 
 // Strict numbers for command lines: the whole string must be the number (a
-// finite double / a base-10 integer); false otherwise, so a typo is an error,
-// never a silent 0 as with atof/atoi.
+// finite double / a base-10 integer that fits); false otherwise, so a typo is an
+// error, never a silent 0 as with atof/atoi. New code: use add_option() with the
+// house parser instead; these stay for the programs not yet moved to it.
 bool parse_double(const std::string& s, double& v);
 bool parse_int(const std::string& s, long long& v);
 
-// Help text of the options above, one per line.
+// Help text of the options above, one per line (the parser of add_loop_options
+// prints its own in --help).
 const char* loop_options_help();
 
 }  // namespace fuelpump::rt

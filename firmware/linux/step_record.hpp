@@ -1,0 +1,49 @@
+#pragma once
+// What the drive knew at one step: the record of the firmware's per-step log
+// (firmware_step_log.hpp writes it as CSV) and its fill from the application.
+// Portable (no OS, no heap, no stdio): the Cortex-M FIL image sends it over its
+// UART (firmware/targets/qemu_mps2/fil_records.hpp).
+#include <cstdint>
+
+#include "fuelpump/app/hil_io_link.hpp"
+
+namespace fuelpump::fw {
+
+struct StepRecord {
+  std::uint32_t sensor_counter;
+  float omega_est_rad_s, omega_ref_rad_s, id_ref_A, ud_V, uq_V, u_demand_V, u_limit_V;
+  std::uint32_t voltage_limited;
+  float ym_omega_rad_s, s2, eps2, gam2;
+  float duty[6];
+};
+
+inline constexpr const char* kStepLogHeader =
+    "sensor_counter,omega_est_rad_s,omega_ref_rad_s,id_ref_A,ud_V,uq_V,u_demand_V,u_limit_V,voltage_limited,"
+    "ym_omega_rad_s,s2,eps2,gam2,d_a1,d_b1,d_c1,d_a2,d_b2,d_c2";
+
+inline StepRecord step_record(const app::HilIoLink& link) {
+  const app::FirmwareApp& a = link.app();
+  const core::Drive<float>& d = a.drive();
+  const core::DriveTelemetry<float>& t = d.telemetry();
+  StepRecord r{};
+  r.sensor_counter = link.last_sensor_counter();
+  r.omega_est_rad_s = t.omega_rad_s;
+  r.omega_ref_rad_s = t.omega_ref_rad_s;
+  r.id_ref_A = t.id_ref_A;
+  r.ud_V = t.ud_V;
+  r.uq_V = t.uq_V;
+  r.u_demand_V = t.u_demand_V;
+  r.u_limit_V = t.u_limit_V;
+  r.voltage_limited = t.voltage_limited ? 1U : 0U;
+  if (d.config().controller == core::ControllerKind::kPasmc) {
+    const core::PasmcTelemetry<float> p = d.pasmc_telemetry();
+    r.ym_omega_rad_s = p.ym_omega_rad_s;
+    r.s2 = p.s2;
+    r.eps2 = p.eps2;
+    r.gam2 = p.gam2;
+  }
+  for (int i = 0; i < 6; ++i) r.duty[i] = a.last_output().duty[i];
+  return r;
+}
+
+}  // namespace fuelpump::fw
