@@ -10,6 +10,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 include(cmake/Warnings.cmake)
 include(cmake/Determinism.cmake)
+include(cmake/Layers.cmake)
 
 option(FUELPUMP_SANITIZE "Build with ASan and UBSan" OFF)
 if(FUELPUMP_SANITIZE)
@@ -31,3 +32,6 @@ if(NOT CMAKE_CROSSCOMPILING)
     add_subdirectory(tests)
   endif()
 endif()
+
+# core <- app <- boards; hal and the plant know no control law (cmake/Layers.cmake).
+fuelpump_check_layers()

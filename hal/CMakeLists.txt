@@ -2,8 +2,9 @@
 #
 #   fuelpump_protocol    portable codecs, E2E receivers, signal tables (hal/protocol):
 #                        C++17, no OS, no heap, no exceptions; host and Cortex-M4F
-#   fuelpump_hal         INTERFACE: CanFrame, Bus, the firmware/plant link headers,
-#                        plus fuelpump_protocol and fuelpump_core
+#   fuelpump_hal         INTERFACE: CanFrame, Bus, the plant link header, plus
+#                        fuelpump_protocol (the core's side of the link is the
+#                        application's: firmware/app protocol_link.hpp)
 #   fuelpump_cli         host only: the command-line parser of every program (CLI11)
 #   fuelpump_hal_linux   host only: SocketCAN and UDP transports, make_bus, candump log
 #   fuelpump-candump     host only: candump -L for any make_bus() transport
@@ -27,7 +28,7 @@ target_link_libraries(fuelpump_protocol PRIVATE fuelpump_warnings)
 
 add_library(fuelpump_hal INTERFACE)
 target_include_directories(fuelpump_hal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(fuelpump_hal INTERFACE fuelpump_protocol fuelpump_core fuelpump_warnings)
+target_link_libraries(fuelpump_hal INTERFACE fuelpump_protocol fuelpump_warnings)  # no control law here
 
 if(CMAKE_CROSSCOMPILING)
   return()

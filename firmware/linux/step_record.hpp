@@ -3,6 +3,7 @@
 // (firmware_step_log.hpp writes it as CSV) and its fill from the application.
 // Portable (no OS, no heap, no stdio): the Cortex-M FIL image sends it over its
 // UART (firmware/targets/qemu_mps2/fil_records.hpp).
+#include <cstddef>
 #include <cstdint>
 
 #include "fuelpump/app/hil_io_link.hpp"
@@ -20,6 +21,7 @@ struct StepRecord {
 inline constexpr const char* kStepLogHeader =
     "sensor_counter,omega_est_rad_s,omega_ref_rad_s,id_ref_A,ud_V,uq_V,u_demand_V,u_limit_V,voltage_limited,"
     "ym_omega_rad_s,s2,eps2,gam2,d_a1,d_b1,d_c1,d_a2,d_b2,d_c2";
+inline constexpr std::size_t kStepLogColumns = 19;  // the header's names: the HIL report reads them back
 
 inline StepRecord step_record(const app::HilIoLink& link) {
   const app::FirmwareApp& a = link.app();

@@ -16,12 +16,3 @@ target_include_directories(fuelpump_rt PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(fuelpump_rt PUBLIC Threads::Threads fuelpump_cli PRIVATE fuelpump_warnings)
 target_compile_features(fuelpump_rt PUBLIC cxx_std_17)
 
-# The control core's workload without plant or bus: a synthetic steady sensor
-# stream at 56 L/min (also used by tools/bench).
-add_library(fuelpump_synthetic_stream STATIC rtloop/synthetic_stream.cpp)
-target_include_directories(fuelpump_synthetic_stream PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/rtloop/include)
-target_link_libraries(fuelpump_synthetic_stream PUBLIC fuelpump_core PRIVATE fuelpump_warnings)
-
-# The firmware's fast loop alone under the real-time driver.
-add_executable(fuelpump-rtloop rtloop/rtloop_main.cpp)
-target_link_libraries(fuelpump-rtloop PRIVATE fuelpump_rt fuelpump_synthetic_stream fuelpump_warnings)

@@ -30,48 +30,25 @@
 #include "fuelpump/hal/plant_link.hpp"
 #include "fuelpump/plant/params.hpp"
 #include "fuelpump/plant/plant.hpp"
+#include "fuelpump/rig/plant_errors.hpp"
+#include "fuelpump/rig/plant_record.hpp"
+#include "fuelpump/rig/scenario.hpp"
 #include "fuelpump/protocol/codec.hpp"
 #include "fuelpump/rt/clock.hpp"
 #include "fuelpump/rt/periodic.hpp"
 #include "fuelpump/rt/report.hpp"
 #include "fuelpump/rt/rt_thread.hpp"
 #include "fuelpump/rt/system_info.hpp"
-#include "plant_errors.hpp"
-#include "scenario.hpp"
 
 namespace {
 
 namespace fp = fuelpump::plant;
 namespace fh = fuelpump::hal;
 namespace pr = fuelpump::protocol;
-namespace fs = fuelpump::sim;
+namespace rig = fuelpump::rig;
 
 constexpr int kExitBadInput = 2;
 constexpr int kExitNoAnswer = 3;
-
-struct Row {  // the plant's side of a trace row (tools/sim/closed_loop.hpp PlantRecord)
-  double t_s, flowmeter_m3_s, flow_m3_s, omega_rad_s, id_A, iq_A, ix_A, iy_A, Po_Pa, TL_Nm, Te_Nm;
-};
-
-Row row_of(const fp::Plant& p) {
-  const fp::PlantOutputs o = p.outputs();
-  const fp::PlantState& s = p.state();
-  return {s.t_s, s.flowmeter_m3_s, o.Qout_m3_s, s.omega_m_rad_s, s.id_A, s.iq_A, s.ix_A, s.iy_A,
-          o.Po_Pa, o.TL_Nm, o.Te_Nm};
-}
-
-bool write_log(const std::string& path, const std::vector<Row>& rows) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (f == nullptr) return false;
-  std::fprintf(f, "k,t_s,flowmeter_m3_s,flow_m3_s,omega_rad_s,id_A,iq_A,ix_A,iy_A,Po_Pa,TL_Nm,Te_Nm\n");
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    const Row& r = rows[k];
-    std::fprintf(f, "%zu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", k, r.t_s,
-                 r.flowmeter_m3_s, r.flow_m3_s, r.omega_rad_s, r.id_A, r.iq_A, r.ix_A, r.iy_A, r.Po_Pa, r.TL_Nm,
-                 r.Te_Nm);
-  }
-  return std::fclose(f) == 0;
-}
 
 std::int64_t now_ns() { return fuelpump::rt::monotonic_ns(); }
 
@@ -115,16 +92,16 @@ int plant_bus_main(int argc, char** argv) {
   if (const int rc = fuelpump::cli::parse(app, argc, argv); rc >= 0) return rc;
   if (case_id.empty() == scenario_file.empty()) return bad("give exactly one of --case and --scenario");
 
-  fs::Scenario sc;
+  rig::Scenario sc;
   fp::PlantParams pp;
   try {
-    sc = fs::load_scenario(case_id.empty() ? scenario_file : fs::scenario_path_for_case(case_id));
+    sc = rig::load_scenario(case_id.empty() ? scenario_file : rig::scenario_path_for_case(case_id));
     if (!params_file.empty()) pp = fp::load_plant_params(params_file, pp);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fuelpump-plant: %s\n", e.what());
     return kExitBadInput;
   }
-  pp = fs::apply_plant_errors(pp, sc.plant_errors);
+  pp = rig::apply_plant_errors(pp, sc.plant_errors);
   std::unique_ptr<fp::Plant> plant_ptr;
   try {
     plant_ptr = std::make_unique<fp::Plant>(pp);
@@ -149,7 +126,7 @@ int plant_bus_main(int argc, char** argv) {
   fuelpump::rt::RtSetupResult rts{};
   if (cpu >= 0 || priority > 0) rts = fuelpump::rt::setup_process_thread("fuelpump-plant", cpu, priority);
   const bool keep_rows = !log_file.empty();  // only the log needs them
-  std::vector<Row> rows;
+  std::vector<rig::PlantRecord> rows;
   if (keep_rows) rows.reserve(steps + 1);
   std::string diverged;  // PlantStateError text: the run stops, exit 2
   const auto step_plant = [&](const fp::InverterCommand& c) {
@@ -205,7 +182,7 @@ int plant_bus_main(int argc, char** argv) {
       fh::CanFrame sf{};
       pr::encode(fh::to_sensor_frame(plant.sample(), static_cast<std::uint32_t>(k)), sf);
       bus.send(sf);
-      if (keep_rows) rows.push_back(row_of(plant));
+      if (keep_rows) rows.push_back(rig::plant_record(plant));
       ++k;
       c.stop = k > steps;
     });
@@ -219,7 +196,7 @@ int plant_bus_main(int argc, char** argv) {
       std::fprintf(stderr, "fuelpump-plant: send failed: %s\n", bus.last_error());
       return 1;
     }
-    if (keep_rows) rows.push_back(row_of(plant));
+    if (keep_rows) rows.push_back(rig::plant_record(plant));
     if (k == steps) break;
     bool answered = false;
     const std::int64_t give_up = now_ns() + static_cast<std::int64_t>(answer_timeout_ms * 1e6);
@@ -228,7 +205,7 @@ int plant_bus_main(int argc, char** argv) {
       if (left <= 0) {
         std::fprintf(stderr, "fuelpump-plant: no answer to SensorFrame %llu within %.0f ms\n",
                      static_cast<unsigned long long>(k), answer_timeout_ms);
-        if (!log_file.empty()) write_log(log_file, rows);
+        if (!log_file.empty()) rig::write_plant_log(log_file, rows);
         return kExitNoAnswer;
       }
       const int n = bus.receive(frames, 32, static_cast<int>(std::min<std::int64_t>(left / 1000, 100000)));
@@ -248,12 +225,13 @@ int plant_bus_main(int argc, char** argv) {
   }
   if (!diverged.empty()) {
     std::fprintf(stderr, "fuelpump-plant: %s\n", diverged.c_str());
-    if (!log_file.empty()) write_log(log_file, rows);
+    if (!log_file.empty()) rig::write_plant_log(log_file, rows);
     return kExitBadInput;
   }
   const double wall_s = static_cast<double>(now_ns() - wall_start) * 1e-9;
   std::fprintf(stderr, "fuelpump-plant: %.3f s wall clock, %.0f periods per second (%.2fx the PWM rate)\n", wall_s,
                static_cast<double>(steps) / wall_s, static_cast<double>(steps) / wall_s * tf);
+  std::fprintf(stderr, "fuelpump-plant: %s\n", fh::bus_stats_line(bus).c_str());  // dropped datagrams, per reason
   if (stats) {
     const auto us = [&](const fuelpump::rt::Histogram& h, double q) { return static_cast<double>(h.percentile_ns(q)) * 1e-3; };
     std::fprintf(stderr, "fuelpump-plant: period start lateness p50 %.1f us, p99 %.1f us, p99.9 %.1f us, max %.1f us\n",
@@ -277,7 +255,7 @@ int plant_bus_main(int argc, char** argv) {
                static_cast<unsigned long long>(missed), static_cast<unsigned long long>(stale_answers),
                static_cast<unsigned long long>(bad_frames),
                static_cast<unsigned long long>(plant.counters().duty_clamps));
-  if (!log_file.empty() && !write_log(log_file, rows)) {
+  if (!log_file.empty() && !rig::write_plant_log(log_file, rows)) {
     std::fprintf(stderr, "fuelpump-plant: cannot write %s\n", log_file.c_str());
     return 1;
   }

@@ -106,6 +106,7 @@ void validate_params(const PlantParams& p) {
   in_range(p.inverter.t_dead_s, 0.0, 1e-4, "inverter.t_dead_s", "s");
   require(p.inverter.t_dead_s * p.inverter.f_pwm_Hz < 0.5,
           "inverter.t_dead_s must be >= 0 and below half a PWM period");
+  in_range(p.inverter.pwm_update_delay_periods, 0, 1, "inverter.pwm_update_delay_periods");
   in_range(p.sensors.theta_bits, 0, kMaxThetaBits, "sensors.theta_bits");
   in_range(p.sensors.current_noise_A, 0.0, 100.0, "sensors.current_noise_A", "A");
   in_range(p.sensors.vdc_noise_V, 0.0, 100.0, "sensors.vdc_noise_V", "V");
@@ -204,6 +205,7 @@ const Entry kEntries[] = {
     FUELPUMP_REAL("inverter.vdc_V", inverter.vdc_V),
     FUELPUMP_REAL("inverter.f_pwm_Hz", inverter.f_pwm_Hz),
     FUELPUMP_REAL("inverter.t_dead_s", inverter.t_dead_s),
+    FUELPUMP_INT("inverter.pwm_update_delay_periods", inverter.pwm_update_delay_periods),
     FUELPUMP_INT("sensors.theta_bits", sensors.theta_bits),
     FUELPUMP_REAL("sensors.current_noise_A", sensors.current_noise_A),
     FUELPUMP_REAL("sensors.vdc_noise_V", sensors.vdc_noise_V),

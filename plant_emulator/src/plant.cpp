@@ -106,6 +106,7 @@ void Plant::reset_standstill() {
 void Plant::after_reset() {
   t_reset_s_ = state_.t_s;
   held_ = Held{};
+  queued_ = Queued{};
   counters_ = PlantCounters{};
   energy_ = EnergyAccounts{};
   energy_.magnetic_at_reset_J = magnetic_energy_J();
@@ -116,6 +117,40 @@ void Plant::after_reset() {
 
 // ------------------------------------------------------------------ commands
 void Plant::step(const InverterCommand& cmd) {
+  Queued q;
+  q.valid = true;
+  q.mode = Drive::Duty;
+  q.duty = cmd;
+  step_queued(q);
+}
+
+void Plant::step_dq_voltage(const DqVoltageCommand& cmd) {
+  if (!std::isfinite(cmd.ud_V) || !std::isfinite(cmd.uq_V) || !std::isfinite(cmd.ux_V) || !std::isfinite(cmd.uy_V))
+    throw std::invalid_argument("Plant::step_dq_voltage: voltages must be finite");
+  Queued q;
+  q.valid = true;
+  q.mode = Drive::DqVoltage;
+  q.dq = cmd;
+  step_queued(q);
+}
+
+// The command of this period: the one given a step earlier (the MCU's shadow
+// registers load it at the update event that starts this period), or with no
+// delay, or on the first step after a reset, the one given now. The held
+// voltages (and the dead-time sign) are worked out when the period starts.
+void Plant::step_queued(const Queued& given) {
+  const bool delayed = params_.inverter.pwm_update_delay_periods > 0 && queued_.valid;
+  const Queued& now = delayed ? queued_ : given;
+  if (now.mode == Drive::Duty) {
+    hold_duties(now.duty);
+  } else {
+    hold_dq_voltage(now.dq);
+  }
+  integrate_period();  // throws before the queue moves on
+  queued_ = given;
+}
+
+void Plant::hold_duties(const InverterCommand& cmd) {
   held_.mode = Drive::Duty;
   held_.enabled = cmd.enable;
   held_.ud_V = held_.uq_V = 0.0;
@@ -153,12 +188,9 @@ void Plant::step(const InverterCommand& cmd) {
     held_.ux_V = v.x;
     held_.uy_V = v.y;
   }
-  integrate_period();
 }
 
-void Plant::step_dq_voltage(const DqVoltageCommand& cmd) {
-  if (!std::isfinite(cmd.ud_V) || !std::isfinite(cmd.uq_V) || !std::isfinite(cmd.ux_V) || !std::isfinite(cmd.uy_V))
-    throw std::invalid_argument("Plant::step_dq_voltage: voltages must be finite");
+void Plant::hold_dq_voltage(const DqVoltageCommand& cmd) {
   held_.mode = Drive::DqVoltage;
   held_.enabled = true;
   held_.ud_V = cmd.ud_V;
@@ -168,7 +200,6 @@ void Plant::step_dq_voltage(const DqVoltageCommand& cmd) {
   held_.ualpha_V = held_.ubeta_V = 0.0;
   held_.v_pole_V.fill(0.0);
   held_.v_phase_V.fill(0.0);
-  integrate_period();
 }
 
 // ------------------------------------------------------------------ model

@@ -72,6 +72,7 @@ ReplayResult run_replay(const ReplayOptions& opt) {
 
   std::string raw;
   std::size_t line_no = 0;
+  std::size_t applied_line_no = 0;  // the row whose inputs the next period applies (PWM update delay)
   if (!std::getline(in, raw)) bad(opt.in_path, 1, "empty file, expected a header row");
   ++line_no;
   const std::vector<std::string> header = split(raw);
@@ -152,8 +153,15 @@ ReplayResult run_replay(const ReplayOptions& opt) {
           plant.step_dq_voltage(DqVoltageCommand{values[1], values[2], values[3], values[4]});
         }
       } catch (const PlantStateError& e) {
-        bad(opt.in_path, line_no, e.what());  // this row's inputs drove the state out of range
+        // The inputs applied in this period drove the state out of range: with the
+        // PWM update delay those of the row before (the first row's own at the start).
+        const bool delayed = plant.params().inverter.pwm_update_delay_periods > 0 && result.rows > 0;
+        bad(opt.in_path, delayed ? applied_line_no : line_no,
+            std::string(e.what()) +
+                (delayed ? " (this row's inputs, applied one period later: inverter.pwm_update_delay_periods = 1)"
+                         : ""));
       }
+      applied_line_no = line_no;
       write_row(out.get(), plant);
       ++result.rows;
     }

@@ -8,7 +8,8 @@ add_executable(fuelpump_plant_tests
   test_params.cpp
   test_replay_cli.cpp
   test_allocation.cpp
-  test_bad_inputs.cpp)
+  test_bad_inputs.cpp
+  test_pwm_delay.cpp)
 target_link_libraries(fuelpump_plant_tests PRIVATE fuelpump_plant fuelpump_warnings Eigen3::Eigen GTest::gtest_main)
 target_compile_definitions(fuelpump_plant_tests PRIVATE
   FUELPUMP_PLANT_EXE="$<TARGET_FILE:fuelpump-plant>")

@@ -130,11 +130,17 @@ fp::Plant standstill_plant() {
 TEST(DutyClamp, LinearRangeIsDeliveredUnclamped) {
   fp::Plant plant = standstill_plant();
   const double V = 0.999 * kLinearLimit_V;
+  // the command delivered in a period: the one given a step earlier (PWM update
+  // delay, default on), the first one in the first period
+  const int delay = plant.params().inverter.pwm_update_delay_periods;
   for (int n = 0; n < kAngles; ++n) {
-    const double a = fp::kTwoPi * n / kAngles;
+    const double a_given = fp::kTwoPi * n / kAngles;
+    const double a = fp::kTwoPi * (n >= delay ? n - delay : 0) / kAngles;
     const fp::AlphaBeta cmd1{V * std::cos(a), V * std::sin(a)};
     const fp::AlphaBeta cmd2{V * std::cos(-a), V * std::sin(-a)};
-    plant.step(fp::InverterCommand{ft::duties_for_sets(cmd1, cmd2, kVdc_V), true});
+    const fp::AlphaBeta given1{V * std::cos(a_given), V * std::sin(a_given)};
+    const fp::AlphaBeta given2{V * std::cos(-a_given), V * std::sin(-a_given)};
+    plant.step(fp::InverterCommand{ft::duties_for_sets(given1, given2, kVdc_V), true});
     const fp::PlantOutputs o = plant.outputs();
     const fp::AlphaBeta got1 = ft::set_alpha_beta(o.v_phase_V, 0);
     const fp::AlphaBeta got2 = ft::set_alpha_beta(o.v_phase_V, 1);

@@ -1,6 +1,6 @@
 # Tests of the simulator's scenario files, metrics and plot tool (label: sim).
 add_executable(sim_tests scenario_test.cpp metrics_test.cpp)
-target_link_libraries(sim_tests PRIVATE fuelpump_scenario fuelpump_metrics fuelpump_warnings
+target_link_libraries(sim_tests PRIVATE fuelpump_rig fuelpump_metrics fuelpump_warnings
   GTest::gtest GTest::gtest_main)
 target_compile_definitions(sim_tests PRIVATE
   FUELPUMP_TEST_SCENARIO_DIR="${PROJECT_SOURCE_DIR}/tools/scenarios")

@@ -1,4 +1,4 @@
-#include "scenario.hpp"
+#include "fuelpump/rig/scenario.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,13 +12,13 @@
 #include <vector>
 
 namespace fs = std::filesystem;
-using fuelpump::sim::load_scenario;
-using fuelpump::sim::lpm_to_m3_s;
-using fuelpump::sim::m3_s_to_lpm;
-using fuelpump::sim::Scenario;
-using fuelpump::sim::ScenarioError;
-using fuelpump::sim::scenario_path_for_case;
-using fuelpump::sim::Segment;
+using fuelpump::rig::load_scenario;
+using fuelpump::rig::lpm_to_m3_s;
+using fuelpump::rig::m3_s_to_lpm;
+using fuelpump::rig::Scenario;
+using fuelpump::rig::ScenarioError;
+using fuelpump::rig::scenario_path_for_case;
+using fuelpump::rig::Segment;
 
 namespace {
 
@@ -487,7 +487,7 @@ TEST(ScenarioRejectFile, ScenarioThatIsADeviceIsRejectedWithoutReading) {
 TEST(ScenarioLimits, MaxFlowIsTheProtocolsFlowDemandRange) {
   // A shipped case at the limit loads; one step above it does not (kBad above).
   TempDir dir;
-  const double max_lpm = fuelpump::sim::max_flow_lpm();
+  const double max_lpm = fuelpump::rig::max_flow_lpm();
   EXPECT_GT(max_lpm, 56.0);  // the rated flow fits
   std::ostringstream toml;
   toml.precision(17);

@@ -79,6 +79,44 @@ TEST(Case3, LimitsAreRespected) {
   EXPECT_EQ(r.duty_clamps, 0U);  // the modulator never asks for more than the bus
 }
 
+TEST(Case3, PasmcRiseTimeMeetsThePaperWithFiveMsPreviewAndLead) {
+  // l_y = 5 ms and the reference led 5 ms (fuelpump-sim --preview-ms 5 --set lead_ms=5)
+  fs::RunOptions o;
+  o.preview_ms = 5.0;
+  o.drive.reference_lead_s = 5e-3F;
+  const fs::Metrics m = fs::run_closed_loop(fs::load_scenario(fs::scenario_path_for_case("3")), o).metrics;
+  ASSERT_TRUE(m.rise_time_s);
+  EXPECT_LE(*m.rise_time_s, 0.020);
+  EXPECT_LE(*m.mean_abs_rel_err_pct, 0.439);
+  EXPECT_LE(*m.max_abs_rel_err_pct, 0.567);
+}
+
+// The plant applies the duties one PWM period late (its default); the firmware's
+// compensation (predicted state, inverse Park 1.5 periods ahead) is what keeps
+// each controller's current loop right. Without it Case 3 is worse for all three.
+TEST(PwmDelay, PlantDelaysTheDutiesByDefault) {
+  EXPECT_EQ(fs::RunOptions{}.plant.inverter.pwm_update_delay_periods, 1);
+  EXPECT_TRUE(fs::RunOptions{}.drive.compensate_pwm_delay);
+}
+
+TEST(PwmDelay, SwitchingTheCompensationOffWorsensCase3) {
+  const fs::Scenario sc = fs::load_scenario(fs::scenario_path_for_case("3"));
+  const auto run_off = [&](fc::ControllerKind c) {
+    fs::RunOptions o;
+    o.controller = c;
+    o.drive.compensate_pwm_delay = false;
+    return fs::run_closed_loop(sc, o);
+  };
+  // PASMC: the one-step current bound, one period off, lets the current past 60 A
+  const fs::RunResult pasmc_off = run_off(kPasmc);
+  EXPECT_LE(run("3", kPasmc).max_abs_current_A, 60.0 * 1.001);
+  EXPECT_GT(pasmc_off.max_abs_current_A, 60.0 * 1.02);
+  // SMC: the feedback linearisation one period late settles further from the command
+  EXPECT_GT(*run_off(kSmc).metrics.mean_abs_rel_err_pct, 1.2 * *run("3", kSmc).metrics.mean_abs_rel_err_pct);
+  // PI: its current loop rings against the extra period and rides the voltage limit more
+  EXPECT_GT(*run_off(kPi).metrics.voltage_limited_fraction, 2.0 * *run("3", kPi).metrics.voltage_limited_fraction);
+}
+
 TEST(Case1, PasmcHasNoOvershootBeyondTheFlowRipple) {
   const fs::RunResult& r = run("1", kPasmc);
   ASSERT_TRUE(r.ripple_free_overshoot_pct);

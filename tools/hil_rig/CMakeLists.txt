@@ -4,11 +4,13 @@
 # The launcher is the script tools/hil.
 add_executable(fuelpump-fadec fadec_main.cpp)
 target_include_directories(fuelpump-fadec PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fuelpump-fadec PRIVATE fuelpump_app fuelpump_hal_linux fuelpump_scenario fuelpump_rt fuelpump_cli fuelpump_warnings)
+target_link_libraries(fuelpump-fadec PRIVATE fuelpump_app fuelpump_hal_linux fuelpump_rig fuelpump_rt fuelpump_cli fuelpump_warnings)
 
 add_executable(fuelpump-hil-report hil_report_main.cpp)
-target_link_libraries(fuelpump-hil-report PRIVATE fuelpump_closed_loop fuelpump_cli fuelpump_warnings)
+# The firmware's step log record (firmware/linux/step_record.hpp) is read back here.
+target_include_directories(fuelpump-hil-report PRIVATE ${PROJECT_SOURCE_DIR}/firmware/linux)
+target_link_libraries(fuelpump-hil-report PRIVATE fuelpump_app fuelpump_closed_loop fuelpump_cli fuelpump_warnings)
 
 add_executable(fuelpump-frame frame_main.cpp)
 target_include_directories(fuelpump-frame PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fuelpump-frame PRIVATE fuelpump_hal fuelpump_cli fuelpump_warnings)
+target_link_libraries(fuelpump-frame PRIVATE fuelpump_app fuelpump_hal fuelpump_cli fuelpump_warnings)

@@ -30,13 +30,13 @@
 #include "fuelpump/protocol/codec.hpp"
 #include "fuelpump/protocol/e2e.hpp"
 #include "fuelpump/rt/clock.hpp"
-#include "scenario.hpp"
+#include "fuelpump/rig/scenario.hpp"
 
 namespace {
 
 namespace fh = fuelpump::hal;
 namespace pr = fuelpump::protocol;
-namespace fs = fuelpump::sim;
+namespace rig = fuelpump::rig;
 
 volatile std::sig_atomic_t g_stop = 0;
 void on_signal(int) { g_stop = 1; }
@@ -79,9 +79,9 @@ int main(int argc, char** argv) {
   else if (controller == "smc") ctrl = pr::Controller::kSmc;
   else ctrl = pr::Controller::kPasmc;
 
-  fs::Scenario sc;
+  rig::Scenario sc;
   try {
-    sc = fs::load_scenario(case_id.empty() ? scenario_file : fs::scenario_path_for_case(case_id));
+    sc = rig::load_scenario(case_id.empty() ? scenario_file : rig::scenario_path_for_case(case_id));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fuelpump-fadec: %s\n", e.what());
     return 2;
@@ -206,5 +206,6 @@ int main(int argc, char** argv) {
   std::fprintf(stderr, "fuelpump-fadec: %s, %llu FuelCommands sent, %llu telemetry frames, %llu with faults\n",
                mode.c_str(), static_cast<unsigned long long>(sent_fuel), static_cast<unsigned long long>(telemetry),
                static_cast<unsigned long long>(faults_seen));
+  std::fprintf(stderr, "fuelpump-fadec: %s\n", fh::bus_stats_line(bus).c_str());  // dropped datagrams, per reason
   return unsendable ? kExitBadSchedule : 0;
 }

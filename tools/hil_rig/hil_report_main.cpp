@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "closed_loop.hpp"
+#include "step_record.hpp"
 #include "fuelpump/cli/cli.hpp"
 
 namespace fs = fuelpump::sim;
@@ -113,12 +114,8 @@ int main(int argc, char** argv) {
 
     std::vector<std::vector<double>> prow, frow;
     std::string err;
-    if (!read_numbers(plant_log, "k,t_s,flowmeter_m3_s,flow_m3_s,omega_rad_s,id_A,iq_A,ix_A,iy_A,Po_Pa,TL_Nm,Te_Nm",
-                      12, prow, err) ||
-        !read_numbers(fw_log,
-                      "sensor_counter,omega_est_rad_s,omega_ref_rad_s,id_ref_A,ud_V,uq_V,u_demand_V,u_limit_V,"
-                      "voltage_limited,ym_omega_rad_s,s2,eps2,gam2,d_a1,d_b1,d_c1,d_a2,d_b2,d_c2",
-                      19, frow, err)) {
+    if (!read_numbers(plant_log, fuelpump::rig::kPlantLogHeader, 1 + fuelpump::rig::kPlantRecordFields, prow, err) ||
+        !read_numbers(fw_log, fuelpump::fw::kStepLogHeader, fuelpump::fw::kStepLogColumns, frow, err)) {
       std::fprintf(stderr, "fuelpump-hil-report: %s\n", err.c_str());
       return 2;
     }
@@ -129,7 +126,7 @@ int main(int argc, char** argv) {
     fs::FirmwareRecord last{};
     for (std::size_t k = 0; k < prow.size(); ++k) {
       const std::vector<double>& p = prow[k];
-      const fs::PlantRecord pr{p[1], p[2], p[3], p[4], p[5], p[6], p[7], p[8], p[9], p[10], p[11]};
+      const fuelpump::rig::PlantRecord pr = fuelpump::rig::plant_record_from(&p[1]);
       bool fresh = false;
       while (fi < frow.size() && frow[fi][0] <= static_cast<double>(k)) {
         const std::vector<double>& f = frow[fi];

@@ -2,7 +2,7 @@
 
 #include "fcc_link.hpp"
 #include "fuelpump/app/firmware_app.hpp"
-#include "plant_errors.hpp"
+#include "fuelpump/rig/plant_errors.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -93,13 +93,6 @@ core::DriveConfig<Scalar> make_drive_config(const RunOptions& opt, design::Desig
   cfg.preview = design::to_firmware_gains<Scalar>(d, spec);
   if (design_out != nullptr) *design_out = d;
   return cfg;
-}
-
-PlantRecord plant_record(const plant::Plant& p) {
-  const plant::PlantOutputs po = p.outputs();
-  const plant::PlantState& st = p.state();
-  return {st.t_s, st.flowmeter_m3_s, po.Qout_m3_s, st.omega_m_rad_s, st.id_A, st.iq_A, st.ix_A, st.iy_A,
-          po.Po_Pa, po.TL_Nm, po.Te_Nm};
 }
 
 FirmwareRecord firmware_record(const core::Drive<Scalar>& drive, const core::DriveOutput<Scalar>& out) {

@@ -15,7 +15,8 @@
 #include "fuelpump/design/preview_design.hpp"
 #include "fuelpump/plant/plant.hpp"
 #include "metrics.hpp"
-#include "scenario.hpp"
+#include "fuelpump/rig/plant_record.hpp"
+#include "fuelpump/rig/scenario.hpp"
 
 namespace fuelpump::sim {
 
@@ -74,19 +75,16 @@ struct RunResult {
   std::uint32_t fault_flags = 0;   // the application's fault flags at the end (FaultFlag | FaultFlagWide)
 };
 
-// The plant's side of one row (what the plant emulator knows), and the
-// firmware's side (what the drive knows). The in-process loop and the HIL
-// report (which gets the two from two processes) build rows from the same two.
-struct PlantRecord {
-  double t_s, flowmeter_m3_s, flow_m3_s, omega_rad_s, id_A, iq_A, ix_A, iy_A, Po_Pa, TL_Nm, Te_Nm;
-};
+// The plant's side of one row (what the plant emulator knows: rig::PlantRecord,
+// fuelpump/rig/plant_record.hpp), and the firmware's side (what the drive
+// knows). The in-process loop and the HIL report (which gets the two from two
+// processes) build rows from the same two.
 struct FirmwareRecord {
   Scalar omega_est_rad_s, omega_ref_rad_s, id_ref_A, ud_V, uq_V, u_demand_V, u_limit_V;
   bool voltage_limited;
   Scalar ym_omega_rad_s, s2, eps2, gam2;
   Scalar duty[6];
 };
-PlantRecord plant_record(const plant::Plant& p);
 FirmwareRecord firmware_record(const core::Drive<Scalar>& drive, const core::DriveOutput<Scalar>& out);
 TraceRow make_row(const PlantRecord& p, const FirmwareRecord& f, double flow_cmd_m3_s, double flow_shaped_m3_s);
 

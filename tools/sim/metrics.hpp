@@ -13,9 +13,12 @@
 #include <utility>
 #include <vector>
 
-#include "scenario.hpp"
+#include "fuelpump/rig/scenario.hpp"
 
 namespace fuelpump::sim {
+
+// The scenario model is the rig's (plant_emulator/rig); the simulator speaks it.
+using namespace fuelpump::rig;  // NOLINT(google-build-using-namespace)
 
 // Uniformly sampled signals of one run, all the same length as t_s.
 // t_s, flow_shaped_m3_s and flowmeter_m3_s are required. The other series may

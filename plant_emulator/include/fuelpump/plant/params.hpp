@@ -61,6 +61,7 @@ inline constexpr double kOrificeTransition_Pa = 20.0e3;        // ours: laminar 
 inline constexpr double kFlowmeterTimeConstant_s = 1.0e-3;     // NOTES: fits the paper's error figures
 inline constexpr double kPwmFrequency_Hz = 20.0e3;             // ours
 inline constexpr int kSubstepsPerPwm = 4;                      // ours: RK4 step 12.5 us at 20 kHz
+inline constexpr int kPwmUpdateDelayPeriods = 1;               // ours: an MCU's duties take effect one period late
 inline constexpr std::uint64_t kNoiseSeed = 1;                 // ours
 }  // namespace assumed
 
@@ -105,6 +106,11 @@ struct InverterParams {
   double vdc_V = paper::kDcBus_V;                // Fig.1: 270 V
   double f_pwm_Hz = assumed::kPwmFrequency_Hz;   // ours: 20 kHz
   double t_dead_s = 0.0;                         // ours: 0 = no dead-time error
+  // ours: the duties computed from the sample taken at the start of period k
+  // reach the compare registers at the update event that starts period k+1
+  // (shadow registers), so they are applied over period k+1. 1 = that MCU
+  // timing, 0 = the command acts over the period it was computed for.
+  int pwm_update_delay_periods = assumed::kPwmUpdateDelayPeriods;
 };
 
 struct SensorParams {

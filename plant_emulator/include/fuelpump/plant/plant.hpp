@@ -12,6 +12,17 @@
 // Time: a step integrates one PWM period (1 / f_pwm) with the command held, in
 // substeps_per_pwm RK4 steps. t_s = t_reset + n / f_pwm (no accumulated drift).
 //
+// PWM update delay (inverter.pwm_update_delay_periods = 1, the default): the
+// command given to step() after the sample of period k is applied over period
+// k+1; over period k the plant applies the command it was given one step
+// earlier. The first step after a reset applies its own command (there is no
+// earlier one): every reset state is a running steady state, whose command in
+// flight is the one that holds it, and "duties off" there would be an active
+// short circuit the scenario does not contain. A constant command therefore
+// gives the same trajectory with and without the delay. Both step() and
+// step_dq_voltage() share the one queue (the delay is the controller's timing,
+// so the voltage-mode replay keeps it too). With 0 the command acts at once.
+//
 // Inverter (average model): pole voltage Vdc d_k (d_k clamped to [0, 1], NaN -> 0,
 // each clamp counted), optional dead-time error -sign(i_k) Vdc t_dead f_pwm with
 // the sign of the phase current at the start of the period; phase voltage = pole
@@ -140,9 +151,11 @@ class Plant {
   void reset(const PlantState& s);
 
   SensorSample sample() const;                   // sensors at the current time
-  // One PWM period, command held. Throw PlantStateError if the state becomes non-finite.
+  // One PWM period, the command queued one step earlier held (see "PWM update
+  // delay" above; with the delay off, this one). Throw PlantStateError if the
+  // state becomes non-finite; the queue is then left as it was.
   void step(const InverterCommand& cmd);
-  // One PWM period, voltages held; non-finite voltages throw std::invalid_argument.
+  // The same with voltages; non-finite voltages throw std::invalid_argument at once.
   void step_dq_voltage(const DqVoltageCommand& cmd);
 
   const PlantState& state() const { return state_; }
@@ -183,6 +196,17 @@ class Plant {
     double p_dc_W, p_machine_W, p_copper_W, p_friction_W, p_pump_W;
   };
 
+  // A command given to step() or step_dq_voltage(), waiting for its period.
+  struct Queued {
+    bool valid = false;  // false after a reset: nothing given yet
+    Drive mode = Drive::Duty;
+    InverterCommand duty{};
+    DqVoltageCommand dq{};
+  };
+
+  void step_queued(const Queued& given);
+  void hold_duties(const InverterCommand& cmd);
+  void hold_dq_voltage(const DqVoltageCommand& cmd);
   Eval evaluate(double theta_m_rad, const OdeVector& x) const;
   void rhs(double theta0_rad, const OdeVector& x, OdeVector& dx) const;
   void integrate_period();
@@ -202,6 +226,7 @@ class Plant {
   bool noise_on_;
 
   Held held_{};
+  Queued queued_{};
   PlantState state_{};
   double t_reset_s_ = 0.0;
   EnergyAccounts energy_{};

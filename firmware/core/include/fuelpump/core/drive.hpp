@@ -37,6 +37,12 @@ struct DriveConfig {
   T shaping_time_constant_s = T(0.01);   // section 3
   T observer_bandwidth_hz = T(200);
   T reference_lead_s = T(2.5e-3);        // delivery-path lag: flowmeter 1 ms + outlet line + servo, see README
+  // The duties computed from the sample of period k take effect in period k+1
+  // (the MCU's PWM shadow registers; the plant's inverter.pwm_update_delay_periods).
+  // true: the current loop works on the state predicted for the start of period
+  // k+1 and the inverse Park uses the angle 1.5 periods ahead; false: the
+  // measured state and 0.5 periods (right only for a plant without the delay).
+  bool compensate_pwm_delay = true;
   PreviewGains<T> preview{};             // PASMC slow loop; preview_steps also sets the window
   PasmcGains<T> pasmc{};
   SmcGains<T> smc{};
@@ -116,6 +122,8 @@ class Drive {
     pasmc_.reset(id_ref_, omega, T(0));
     smc_.reset();
     pi_.reset(idq.q, ud0, uq0);
+    u_prev_[0] = ud0;  // the plant's first period applies the first command: about this
+    u_prev_[1] = uq0;
     xy_int_[0] = xy_int_[1] = T(0);
     u_demand_sum_ = T(0);
     iq_sum_ = T(0);
@@ -151,8 +159,24 @@ class Drive {
     in.id_A = idq.d;
     in.iq_A = idq.q;
     in.mech = mech;
+    if (cfg_.compensate_pwm_delay) {
+      // The voltage computed now acts over [t_k+1, t_k+2]; over [t_k, t_k+1] the one
+      // computed at k-1 (u_prev_) is already in flight. So the control law gets the
+      // state at t_k+1 predicted from that voltage (Smith-predictor style, one step
+      // of the nominal Eq.(1) and of Eq.(2)) and, with its time relabelled one step
+      // ahead, stays what it was for a prompt inverter: its own one-step predictions
+      // (Eq.(19) feedback linearisation, the current bound) then reach t_k+2.
+      const T k_L = cfg_.pwm_period_s / m.L_H;
+      const T we = m.pole_pairs * mech.omega_rad_s;
+      in.id_A = idq.d + k_L * (u_prev_[0] - m.R_ohm * idq.d + we * m.L_H * idq.q);
+      in.iq_A = idq.q + k_L * (u_prev_[1] - m.R_ohm * idq.q - we * (m.L_H * idq.d + m.psi_Wb));
+      // the load (what the observer estimates) held over the period
+      const T accel_next = mech.accel_rad_s2 + kt * (in.iq_A - idq.q) / m.J_kgm2;
+      in.mech.omega_rad_s = mech.omega_rad_s + T(0.5) * cfg_.pwm_period_s * (mech.accel_rad_s2 + accel_next);
+      in.mech.accel_rad_s2 = accel_next;
+    }
     in.u_limit_V = vlim_set - u_xy;
-    const T iq_room = lim.current_max_A * lim.current_max_A - idq.d * idq.d;
+    const T iq_room = lim.current_max_A * lim.current_max_A - in.id_A * in.id_A;
     in.iq_limit_A = iq_room > T(0) ? sqrt_of(iq_room) : T(0);
 
     VoltageCommand<T> u{};
@@ -175,8 +199,15 @@ class Drive {
       u = VoltageCommand<T>{T(0), T(0), T(0), false};
     }
 
-    // inverse Park at the middle of the period the duties will be applied in
-    const T theta_apply = wrap_two_pi(theta_e + T(0.5) * m.pole_pairs * mech.omega_rad_s * cfg_.pwm_period_s);
+    u_prev_[0] = u.ud_V;  // in flight over the next period
+    u_prev_[1] = u.uq_V;
+
+    // Inverse Park at the middle of the period the duties will be applied in:
+    // sampled at t_k, applied over [t_k+1, t_k+2] with the delay (1.5 periods
+    // ahead), over [t_k, t_k+1] without (0.5 periods ahead).
+    const T periods_ahead = cfg_.compensate_pwm_delay ? T(1.5) : T(0.5);
+    const T theta_apply =
+        wrap_two_pi(theta_e + periods_ahead * m.pole_pairs * mech.omega_rad_s * cfg_.pwm_period_s);
     const SinCos<T> sca = sin_cos(theta_apply);
     Vsd<T> uv{T(0), T(0), ux, uy};
     inverse_park(Dq<T>{u.ud_V, u.uq_V}, sca, uv.alpha, uv.beta);
@@ -237,6 +268,7 @@ class Drive {
   Smc<T> smc_{};
   CascadedPi<T> pi_{};
   T xy_int_[2]{};
+  T u_prev_[2]{};  // d-q voltage computed one step ago: the one applied in this period
   T id_ref_{};
   T u_demand_sum_{};
   T iq_sum_{};

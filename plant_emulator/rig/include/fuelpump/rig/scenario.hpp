@@ -1,7 +1,9 @@
 #pragma once
-// Scenario files of the closed-loop simulator: what the flow command does over
-// time, where the plant starts, how the plant differs from the controller's
-// model, and which parts of the run the metrics look at.
+// Scenario files: the rig's own model, one definition for the in-process
+// simulator, the plant emulator process, the engine controller and the HIL
+// report: what the flow command does over time, where the plant starts, how the
+// plant differs from the controller's model, and which parts of the run the
+// metrics look at.
 //
 // The file is TOML, in L/min and seconds (schema: tools/sim/README.md).
 // Everything in memory is SI: flows in m3/s, times in s.
@@ -13,7 +15,7 @@
 #include <string>
 #include <vector>
 
-namespace fuelpump::sim {
+namespace fuelpump::rig {
 
 inline constexpr double kM3sPerLpm = 1.0e-3 / 60.0;  // 1 L/min in m3/s
 
@@ -149,4 +151,4 @@ std::string scenario_dir();
 // (load_scenario reports that).
 std::string scenario_path_for_case(const std::string& case_id);
 
-}  // namespace fuelpump::sim
+}  // namespace fuelpump::rig

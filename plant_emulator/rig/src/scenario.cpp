@@ -1,4 +1,4 @@
-#include "scenario.hpp"
+#include "fuelpump/rig/scenario.hpp"
 
 #include <algorithm>
 #include <charconv>
@@ -20,7 +20,7 @@
 #define FUELPUMP_SCENARIO_DIR_DEFAULT ""
 #endif
 
-namespace fuelpump::sim {
+namespace fuelpump::rig {
 
 ScenarioError::ScenarioError(std::string file, std::uint32_t line, std::uint32_t column,
                              std::string message)
@@ -568,4 +568,4 @@ std::string scenario_path_for_case(const std::string& case_id) {
   throw std::invalid_argument("unknown case id '" + case_id + "' (known: 1, 2.1, 2.2, 3)");
 }
 
-}  // namespace fuelpump::sim
+}  // namespace fuelpump::rig

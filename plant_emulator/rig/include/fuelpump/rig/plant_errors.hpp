@@ -2,9 +2,9 @@
 // A scenario's plant parameter errors applied to a plant's parameters: one
 // definition for the in-process simulation and the emulator process.
 #include "fuelpump/plant/params.hpp"
-#include "scenario.hpp"
+#include "fuelpump/rig/scenario.hpp"
 
-namespace fuelpump::sim {
+namespace fuelpump::rig {
 
 inline plant::PlantParams apply_plant_errors(plant::PlantParams p, const PlantErrors& e) {
   p.motor.R_ohm = e.R_ohm(p.motor.R_ohm);
@@ -15,4 +15,4 @@ inline plant::PlantParams apply_plant_errors(plant::PlantParams p, const PlantEr
   return p;
 }
 
-}  // namespace fuelpump::sim
+}  // namespace fuelpump::rig
