@@ -1,0 +1,169 @@
+// Firmware in the loop on QEMU's mps2-an386 (Cortex-M4F): the one application
+// (fuelpump::app::HilIoLink, the code fuelpump-fw runs on Linux) with UART0 as its
+// only I/O. Every packet on the UART is COBS + CRC-16 (fuelpump/protocol/serial_frame.hpp):
+//   in   CAN frames of the rig's bus (SensorFrame, FuelCommand, DriveControl),
+//        a report request;
+//   out  the application's CAN frames (PwmCommand, telemetry), after each drive
+//        step its StepRecord (fil_records.hpp), the counters on request.
+// The host side is tools/fil (fuelpump-fil-bridge), which starts QEMU, puts the
+// frames on the bus and writes the step and bus logs.
+//
+// The board clock is SysTick (25 MHz, reload every 1 ms, periods counted): it also
+// wakes the main loop from WFI for the 1 ms poll. Without -icount QEMU's
+// virtual clock follows the host's, so now_us is wall-clock time as the emulated
+// MCU sees it (in lockstep the link runs on the SensorFrames' simulated time
+// anyway, see hil_io_link.hpp). Packets with a bad CRC or COBS structure are
+// counted and dropped; a command frame that decodes but fails its E2E check is
+// the application's to reject and count (its telemetry says so).
+#include <cstddef>
+#include <cstdint>
+
+#include "fil_records.hpp"
+#include "step_record.hpp"
+#include "fuelpump/app/hil_io_link.hpp"
+#include "fuelpump/protocol/serial_frame.hpp"
+#include "fuelpump_preview_gains_default.hpp"
+#include "fuelpump/targets/cortex_m4.hpp"
+#include "mps2_systick_counter.hpp"  // kSysClock_Hz
+#include "mps2_uart.hpp"
+
+namespace fuelpump::targets::qemu_mps2 {
+namespace {
+
+namespace ps = fuelpump::protocol::serial;
+namespace fa = fuelpump::app;
+
+namespace cm4 = cortex_m4;
+
+constexpr std::uint32_t kTicksPerUs = kSysClock_Hz / 1'000'000u;
+constexpr std::uint32_t kTicksPerMs = kSysClock_Hz / 1000u;
+constexpr std::uint64_t kPollEveryUs = 1000;  // as fuelpump-fw: poll at least every millisecond
+
+Uart g_uart(Uart::kUart0);
+ps::Decoder g_decoder;
+fa::HilIoLink g_link;
+std::uint32_t g_bad_packets = 0;
+std::uint32_t g_tx_dropped = 0;
+
+volatile std::uint64_t g_ms = 0;  // SysTick periods since start
+
+void clock_start() {
+  cm4::reg32(cm4::kSysTickCsr) = 0u;
+  cm4::reg32(cm4::kSysTickRvr) = kTicksPerMs - 1u;
+  cm4::reg32(cm4::kSysTickCvr) = 0u;
+  cm4::reg32(cm4::kSysTickCsr) = cm4::kSysTickCsrEnable | cm4::kSysTickCsrTickInt | cm4::kSysTickCsrClkSourceCpu;
+}
+
+std::uint64_t now_us() {
+  const std::uint32_t primask = cm4::irq_save_and_disable();
+  std::uint64_t ms = g_ms;
+  std::uint32_t value = cm4::reg32(cm4::kSysTickCvr);
+  if ((cm4::reg32(cm4::kScbIcsr) & cm4::kIcsrPendStSet) != 0u) {  // wrapped, handler not run yet
+    value = cm4::reg32(cm4::kSysTickCvr);
+    ++ms;
+  }
+  cm4::irq_restore(primask);
+  return ms * 1000u + (kTicksPerMs - 1u - value) / kTicksPerUs;
+}
+
+void send_payload(const std::uint8_t* payload, std::size_t n) {
+  std::uint8_t wire[ps::kMaxEncoded];
+  const std::size_t bytes = ps::encode_packet(payload, n, wire, sizeof wire);
+  if (bytes == 0u) {
+    ++g_tx_dropped;
+    return;
+  }
+  g_uart.write(wire, bytes);
+}
+
+class UartOutbox final : public fa::Outbox {
+ public:
+  void send(const fa::CanFrame& f) override {
+    std::uint8_t p[ps::kMaxPayload];
+    const std::size_t n = ps::put_can(f, p, sizeof p);
+    if (n == 0u) {
+      ++g_tx_dropped;
+      return;
+    }
+    send_payload(p, n);
+  }
+};
+UartOutbox g_outbox;
+
+void send_step_record() {
+  std::uint8_t p[fil::kStepRecordBytes];
+  send_payload(p, fil::put_step_record(fw::step_record(g_link), p));
+}
+
+void send_counters() {
+  const fa::AppCounters& c = g_link.app().counters();
+  const fa::HilLinkCounters& io = g_link.counters();
+  const ps::DecodeCounters& d = g_decoder.counters();
+  fil::FilCounters r{};
+  r.steps = static_cast<std::uint32_t>(c.steps);
+  r.sensor_frames = static_cast<std::uint32_t>(io.sensor_frames);
+  r.sensor_lost = static_cast<std::uint32_t>(io.sensor_lost);
+  r.sensor_repeated = static_cast<std::uint32_t>(io.sensor_repeated);
+  r.sensor_rejected = static_cast<std::uint32_t>(io.sensor_rejected);
+  r.safe_stops = static_cast<std::uint32_t>(c.safe_stops);
+  r.recoveries = static_cast<std::uint32_t>(c.recoveries);
+  r.fuel_accepted = g_link.app().commands().fuel().channel().accepted();
+  r.control_accepted = g_link.app().commands().control().channel().accepted();
+  const protocol::RejectCounters rej = g_link.app().commands().rejects();
+  for (unsigned i = 0; i < protocol::kRejectReasonCount; ++i) r.rejected[i] = rej.by_reason[i];
+  r.serial_packets = d.packets;
+  r.serial_bad_cobs = d.bad_cobs;
+  r.serial_bad_crc = d.bad_crc;
+  r.serial_too_long = d.too_long;
+  r.serial_bad_packets = g_bad_packets;
+  r.uart_overruns = g_uart.overruns();
+  r.tx_dropped = g_tx_dropped;
+  std::uint8_t p[fil::kCountersBytes];
+  send_payload(p, fil::put_counters(r, p));
+}
+
+void on_packet(const std::uint8_t* p, std::size_t n) {
+  fa::CanFrame f{};
+  if (ps::get_can(p, n, f)) {
+    if (g_link.on_frame(f, now_us(), g_outbox)) send_step_record();
+    if (g_link.poll(now_us(), g_outbox)) send_step_record();  // as fuelpump-fw after each batch
+  } else if (n == 1u && p[0] == static_cast<std::uint8_t>(ps::PacketType::kReport)) {
+    send_counters();
+  } else {
+    ++g_bad_packets;
+  }
+}
+
+[[noreturn]] void run() {
+  clock_start();
+  g_uart.start(Uart::kUart0RxIrq);
+  cm4::irq_enable();
+  fa::AppConfig cfg;
+  cfg.drive.preview = core::generated::kPreviewGainsDefault;
+  g_link.configure(cfg);
+  std::uint64_t last_poll_us = now_us();
+  for (;;) {
+    std::uint8_t byte = 0;
+    while (g_uart.try_read(byte)) {
+      if (g_decoder.push(byte) == ps::DecodeStatus::kPacket) on_packet(g_decoder.payload(), g_decoder.size());
+    }
+    const std::uint64_t t = now_us();
+    if (t - last_poll_us >= kPollEveryUs) {
+      last_poll_us = t;
+      if (g_link.poll(t, g_outbox)) send_step_record();
+    }
+    // Sleep until a byte or the next millisecond; WFI wakes on a pending interrupt
+    // even with interrupts masked, so a byte that came after the check is not missed.
+    const std::uint32_t primask = cm4::irq_save_and_disable();
+    if (g_uart.rx_empty()) __asm__ volatile("wfi" : : : "memory");
+    cm4::irq_restore(primask);
+  }
+}
+
+}  // namespace
+}  // namespace fuelpump::targets::qemu_mps2
+
+extern "C" void SysTick_Handler() { fuelpump::targets::qemu_mps2::g_ms = fuelpump::targets::qemu_mps2::g_ms + 1u; }
+extern "C" void fil_uart0_rx_handler() { fuelpump::targets::qemu_mps2::g_uart.on_rx_interrupt(); }
+
+int main() { fuelpump::targets::qemu_mps2::run(); }

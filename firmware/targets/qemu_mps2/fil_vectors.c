@@ -1,0 +1,37 @@
+/* The FIL image's copy of the vector table of QEMU's mps2-an386: the 16 Cortex-M4 system vectors and the 32 external
+ * interrupts QEMU wires for this board. FIL image: SysTick (the 1 ms board clock, fil_main.cpp) and UART0 RX (IRQ 0);
+ * anything else ends the run through Default_Handler with status 64 + exception number. */
+#include <stdint.h>
+
+#include "fuelpump/targets/cortex_m4_runtime.h"
+
+extern uint32_t __stack_top;
+void SysTick_Handler(void);
+void fil_uart0_rx_handler(void);
+
+typedef void (*Vector)(void);
+
+#define DEFAULT_X8                                                                      \
+  Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, \
+      Default_Handler, Default_Handler, Default_Handler
+
+enum { kSystemVectors = 16, kExternalInterrupts = 32 };
+
+__attribute__((section(".isr_vector"), used))
+const Vector g_fil_vectors[kSystemVectors + kExternalInterrupts] = {
+    [0] = (Vector)(uintptr_t)&__stack_top,
+    [1] = Reset_Handler,
+    [2] = Default_Handler,  /* NMI */
+    [3] = Default_Handler,  /* HardFault */
+    [4] = Default_Handler,  /* MemManage */
+    [5] = Default_Handler,  /* BusFault */
+    [6] = Default_Handler,  /* UsageFault */
+    [11] = Default_Handler, /* SVCall */
+    [12] = Default_Handler, /* DebugMonitor */
+    [14] = Default_Handler, /* PendSV */
+    [15] = SysTick_Handler,
+    [16] = fil_uart0_rx_handler, /* IRQ 0: UART0 RX */
+    [17] = Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, /* IRQ 1..7 */
+    [24] = DEFAULT_X8, DEFAULT_X8, DEFAULT_X8, /* IRQ 8..31 */
+};
