@@ -2,13 +2,13 @@
 // The firmware's per-step log of fuelpump-fw --step-log: what the drive knew at
 // each step, for tools/hil's report (tools/hil_rig/hil_report.cpp reads it).
 // CSV, one row per drive step; floats as %.9g, which round-trips float32.
-// Columns: sensor_counter, then the fields of StepRecord (step_record.hpp) in order.
+// Columns: sensor_counter, then the fields of StepRecord (fuelpump/app/step_record.hpp) in order.
 #include <cstdint>
 #include <cstdio>
 #include <string>
 #include <vector>
 
-#include "step_record.hpp"
+#include "fuelpump/app/step_record.hpp"
 
 namespace fuelpump::fw {
 

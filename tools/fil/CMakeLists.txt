@@ -4,7 +4,7 @@
 add_executable(fuelpump-fil-bridge bridge_main.cpp)
 target_include_directories(fuelpump-fil-bridge PRIVATE
   ${PROJECT_SOURCE_DIR}/firmware/targets/qemu_mps2   # fil_records.hpp (portable)
-  ${PROJECT_SOURCE_DIR}/firmware/linux)              # step_record.hpp, firmware_step_log.hpp
+  ${PROJECT_SOURCE_DIR}/firmware/linux)              # firmware_step_log.hpp (the CSV writer)
 find_package(Threads REQUIRED)
 target_link_libraries(fuelpump-fil-bridge PRIVATE fuelpump_app fuelpump_hal_linux fuelpump_cli Threads::Threads
   fuelpump_warnings)

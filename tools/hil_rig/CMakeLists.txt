@@ -7,8 +7,7 @@ target_include_directories(fuelpump-fadec PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fuelpump-fadec PRIVATE fuelpump_app fuelpump_hal_linux fuelpump_rig fuelpump_rt fuelpump_cli fuelpump_warnings)
 
 add_executable(fuelpump-hil-report hil_report_main.cpp)
-# The firmware's step log record (firmware/linux/step_record.hpp) is read back here.
-target_include_directories(fuelpump-hil-report PRIVATE ${PROJECT_SOURCE_DIR}/firmware/linux)
+# The firmware's step log record (fuelpump/app/step_record.hpp) is read back here.
 target_link_libraries(fuelpump-hil-report PRIVATE fuelpump_app fuelpump_closed_loop fuelpump_cli fuelpump_warnings)
 
 add_executable(fuelpump-frame frame_main.cpp)

@@ -22,7 +22,7 @@
 #include <vector>
 
 #include "closed_loop.hpp"
-#include "step_record.hpp"
+#include "fuelpump/app/step_record.hpp"
 #include "fuelpump/cli/cli.hpp"
 
 namespace fs = fuelpump::sim;
@@ -123,7 +123,7 @@ int main(int argc, char** argv) {
                                static_cast<double>(cfg.shaping_time_constant_s));
     std::size_t fi = 0;
     std::uint64_t stale = 0;
-    fs::FirmwareRecord last{};
+    fuelpump::fw::StepRecord last{};
     for (std::size_t k = 0; k < prow.size(); ++k) {
       const std::vector<double>& p = prow[k];
       const fuelpump::rig::PlantRecord pr = fuelpump::rig::plant_record_from(&p[1]);
@@ -131,12 +131,7 @@ int main(int argc, char** argv) {
       while (fi < frow.size() && frow[fi][0] <= static_cast<double>(k)) {
         const std::vector<double>& f = frow[fi];
         fresh = f[0] == static_cast<double>(k);
-        last = fs::FirmwareRecord{static_cast<float>(f[1]), static_cast<float>(f[2]), static_cast<float>(f[3]),
-                                  static_cast<float>(f[4]),  static_cast<float>(f[5]), static_cast<float>(f[6]),
-                                  static_cast<float>(f[7]),  f[8] != 0.0,             static_cast<float>(f[9]),
-                                  static_cast<float>(f[10]), static_cast<float>(f[11]), static_cast<float>(f[12]),
-                                  {}};
-        for (int d = 0; d < 6; ++d) last.duty[d] = static_cast<float>(f[13 + static_cast<std::size_t>(d)]);
+        last = fuelpump::fw::step_record_from(f.data());
         ++fi;
       }
       if (!fresh) {

@@ -95,29 +95,7 @@ core::DriveConfig<Scalar> make_drive_config(const RunOptions& opt, design::Desig
   return cfg;
 }
 
-FirmwareRecord firmware_record(const core::Drive<Scalar>& drive, const core::DriveOutput<Scalar>& out) {
-  const core::DriveTelemetry<Scalar>& tel = drive.telemetry();
-  FirmwareRecord f{};
-  f.omega_est_rad_s = tel.omega_rad_s;
-  f.omega_ref_rad_s = tel.omega_ref_rad_s;
-  f.id_ref_A = tel.id_ref_A;
-  f.ud_V = tel.ud_V;
-  f.uq_V = tel.uq_V;
-  f.u_demand_V = tel.u_demand_V;
-  f.u_limit_V = tel.u_limit_V;
-  f.voltage_limited = tel.voltage_limited;
-  if (drive.config().controller == core::ControllerKind::kPasmc) {
-    const core::PasmcTelemetry<Scalar> pt = drive.pasmc_telemetry();
-    f.ym_omega_rad_s = pt.ym_omega_rad_s;
-    f.s2 = pt.s2;
-    f.eps2 = pt.eps2;
-    f.gam2 = pt.gam2;
-  }
-  for (int i = 0; i < 6; ++i) f.duty[i] = out.duty[i];
-  return f;
-}
-
-TraceRow make_row(const PlantRecord& p, const FirmwareRecord& f, double flow_cmd_m3_s, double flow_shaped_m3_s) {
+TraceRow make_row(const PlantRecord& p, const fw::StepRecord& f, double flow_cmd_m3_s, double flow_shaped_m3_s) {
   TraceRow row{};
   row.t_s = p.t_s;
   row.flow_cmd_m3_s = flow_cmd_m3_s;
@@ -136,7 +114,7 @@ TraceRow make_row(const PlantRecord& p, const FirmwareRecord& f, double flow_cmd
   row.uq_V = static_cast<double>(f.uq_V);
   row.u_dq_cmd_V = static_cast<double>(f.u_demand_V);
   row.u_limit_V = static_cast<double>(f.u_limit_V);
-  row.voltage_limited = f.voltage_limited;
+  row.voltage_limited = f.voltage_limited != 0U;
   row.Po_Pa = p.Po_Pa;
   row.TL_Nm = p.TL_Nm;
   row.Te_Nm = p.Te_Nm;
@@ -289,7 +267,9 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
     fw.fast_step(in, 0U, t_us, outbox, duties);
     const core::DriveOutput<Scalar> out = fw.last_step_ran() ? fw.last_output() : off_output(duties);
     if (opt.on_step) opt.on_step(in, fw.last_command(), out, fw.drive().telemetry());
-    const TraceRow row = make_row(plant_record(plant), firmware_record(fw.drive(), out), raw, shaped.value());
+    fuelpump::fw::StepRecord fr = fuelpump::fw::step_record(fw, static_cast<std::uint32_t>(k));
+    for (int i = 0; i < core::kPhases; ++i) fr.duty[i] = out.duty[i];  // what the plant gets, stepped or not
+    const TraceRow row = make_row(plant_record(plant), fr, raw, shaped.value());
     append_metric_columns(tr, res.max_abs_current_A, row);
     if (opt.trace_csv != nullptr) write_trace_row(*opt.trace_csv, row, ctrl);
     if (opt.keep_rows) res.rows.push_back(row);

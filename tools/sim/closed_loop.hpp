@@ -15,6 +15,7 @@
 #include "fuelpump/design/preview_design.hpp"
 #include "fuelpump/plant/plant.hpp"
 #include "metrics.hpp"
+#include "fuelpump/app/step_record.hpp"
 #include "fuelpump/rig/plant_record.hpp"
 #include "fuelpump/rig/scenario.hpp"
 
@@ -76,17 +77,11 @@ struct RunResult {
 };
 
 // The plant's side of one row (what the plant emulator knows: rig::PlantRecord,
-// fuelpump/rig/plant_record.hpp), and the firmware's side (what the drive
-// knows). The in-process loop and the HIL report (which gets the two from two
+// fuelpump/rig/plant_record.hpp), and the firmware's side (what the drive knows:
+// fw::StepRecord, fuelpump/app/step_record.hpp, the record of the firmware's step
+// log). The in-process loop and the HIL report (which gets the two from two
 // processes) build rows from the same two.
-struct FirmwareRecord {
-  Scalar omega_est_rad_s, omega_ref_rad_s, id_ref_A, ud_V, uq_V, u_demand_V, u_limit_V;
-  bool voltage_limited;
-  Scalar ym_omega_rad_s, s2, eps2, gam2;
-  Scalar duty[6];
-};
-FirmwareRecord firmware_record(const core::Drive<Scalar>& drive, const core::DriveOutput<Scalar>& out);
-TraceRow make_row(const PlantRecord& p, const FirmwareRecord& f, double flow_cmd_m3_s, double flow_shaped_m3_s);
+TraceRow make_row(const PlantRecord& p, const fw::StepRecord& f, double flow_cmd_m3_s, double flow_shaped_m3_s);
 
 // The metrics' reference: the exact first-order response of the raw command
 // held over each PWM period (sampled at the period's start).

@@ -86,8 +86,7 @@ target_include_directories(fuelpump_fil_m4f PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}
   ${PROJECT_SOURCE_DIR}/hal/include
   ${PROJECT_SOURCE_DIR}/hal/protocol/include
-  ${PROJECT_SOURCE_DIR}/firmware/app/include
-  ${PROJECT_SOURCE_DIR}/firmware/linux)  # step_record.hpp: StepRecord and its fill (portable)
+  ${PROJECT_SOURCE_DIR}/firmware/app/include)
 target_link_libraries(fuelpump_fil_m4f PRIVATE fuelpump_cortex_m4 fuelpump_core fuelpump_warnings)
 target_link_options(fuelpump_fil_m4f PRIVATE ${_libm})
 set_target_properties(fuelpump_fil_m4f PROPERTIES OUTPUT_NAME fuelpump-fil-m4f

@@ -19,7 +19,7 @@
 #include <cstdint>
 
 #include "fil_records.hpp"
-#include "step_record.hpp"
+#include "fuelpump/app/step_record.hpp"
 #include "fuelpump/app/hil_io_link.hpp"
 #include "fuelpump/protocol/serial_frame.hpp"
 #include "fuelpump_preview_gains_default.hpp"

@@ -10,7 +10,7 @@
 #include <cstdint>
 #include <cstring>
 
-#include "step_record.hpp"
+#include "fuelpump/app/step_record.hpp"
 #include "fuelpump/protocol/serial_frame.hpp"
 #include "fuelpump/protocol/status.hpp"
 
