@@ -159,10 +159,18 @@ TEST_F(FakeBoardApp, OverspeedEstimateIsALatchedStop) {
 
 TEST_F(FakeBoardApp, TelemetryEveryPeriodCarriesStateAndFaults) {
   start();
+  int snapshots = 0;
   for (std::uint64_t k = 1; k < 400; ++k) {
     if (k % 10 == 0) fuel(20.0, 50 + 50 * k);
     step(50 + 50 * k);
+    fa::TelemetrySnapshot t{};
+    if (app.take_telemetry(t)) {  // the board's main loop encodes it
+      ++snapshots;
+      fa::send_telemetry(t, board);
+    }
+    EXPECT_FALSE(app.take_telemetry(t)) << k;  // once
   }
+  EXPECT_EQ(snapshots, 2);  // 400 steps since the start (1 + 399): two telemetry periods of 200
   const std::vector<pr::TelemetryStatus> st = board.statuses();
   ASSERT_GE(st.size(), 1U);
   EXPECT_EQ(st.back().state, pr::DriveState::kRunning);

@@ -45,3 +45,52 @@ foreach(ctrl IN ITEMS pi smc pasmc)
     TIMEOUT 300)
   target_link_libraries(pil_trace_drive_${ctrl} PRIVATE fuelpump_closed_loop)
 endforeach()
+
+# The whole application fast step, one PIL test per controller: FirmwareApp::on_command
+# of the period's command frames (carried in the record), then FirmwareApp::fast_step
+# (sensor gate, command timeouts, Drive::step, output checks, telemetry). The trace is
+# fuelpump-sim's closed loop over the same scenario; the portable protocol sources are
+# compiled into the kernel (the cross tree has no hal/ targets).
+set(app_kernel
+  ${PROJECT_SOURCE_DIR}/firmware/targets/pil/app/pil_app_kernel.cpp
+  ${PROJECT_SOURCE_DIR}/hal/protocol/src/codec.cpp
+  ${PROJECT_SOURCE_DIR}/hal/protocol/src/e2e.cpp)
+foreach(ctrl IN ITEMS pi smc pasmc)
+  if(ctrl STREQUAL "pi")
+    set(id 0)
+  elseif(ctrl STREQUAL "smc")
+    set(id 1)
+  else()
+    set(id 2)
+  endif()
+  set(budget_args)
+  if(ctrl STREQUAL "pasmc")
+    # the issue's budget: the PASMC application fast step, the work of every PWM
+    # period (as the drive's budget, the current-loop step; a period that also
+    # carries a DriveControl frame is reported beside it)
+    set(budget_args --budget-fast-no-command 1800)
+  endif()
+  fuelpump_add_pil_test(app_${ctrl}
+    KERNEL_SOURCES ${app_kernel}
+    # the generator gets the protocol from fuelpump_app (below), not compiled in twice
+    TRACE_GENERATOR app_trace_generator.cpp ${PROJECT_SOURCE_DIR}/firmware/targets/pil/app/pil_app_kernel.cpp
+    INCLUDE_DIRECTORIES
+      ${PROJECT_SOURCE_DIR}/firmware/targets/pil/app
+      ${PROJECT_SOURCE_DIR}/firmware/app/include
+      ${PROJECT_SOURCE_DIR}/hal/include
+      ${PROJECT_SOURCE_DIR}/hal/protocol/include
+    COMPILE_DEFINITIONS FUELPUMP_PIL_CONTROLLER=${id}
+    LINK_LIBRARIES fuelpump_core
+    STEPS 104000
+    OUTPUT_FORMAT "<6f4I"
+    # split by the slow-loop flag (field 9, bit 2) and the command-frame flag (bit 1)
+    COST_ARGS --outputs ${CMAKE_CURRENT_BINARY_DIR}/pil_app_${ctrl}/target_output.bin
+      --format "<6f4I" --flag-field 9 --slow-bit 2 --command-bit 1 ${budget_args}
+    # every period's work, slow loop and command frames included, within the 50 us
+    # period at 170 MHz (8500 cycles, one instruction per cycle): telemetry encoding is
+    # the main loop's, never the fast step's
+    BUDGET_INSNS 8500
+    TIMEOUT 300)
+  target_link_libraries(pil_trace_app_${ctrl} PRIVATE fuelpump_closed_loop fuelpump_app)
+  target_include_directories(pil_trace_app_${ctrl} PRIVATE ${PROJECT_SOURCE_DIR}/tools/hil_rig)
+endforeach()

@@ -76,7 +76,9 @@ void AppBoard::write_tx_fifo() {
   const std::uint32_t put = (fqs >> fdcan_tx::kPutIndexShift) & fdcan_tx::kPutIndexMask;
   std::uint32_t requests = 0u;
   hal::CanFrame f{};
-  for (std::uint32_t n = 0; n < free && tx_.pop(f); ++n) {
+  // The fast loop's frames (safe-stop status) first, then the encoded telemetry.
+  const auto pop = [&](hal::CanFrame& out) { return tx_.pop(out) || tx_main_.pop(out); };
+  for (std::uint32_t n = 0; n < free && pop(f); ++n) {
     const std::uint32_t index = (put + n) % fdcan_tx::kElements;
     const TxElement e = encode_tx_element(f);
     const std::uintptr_t element = r_.fdcan_ram + fdcan::kRamTxBuffers + index * fdcan_tx::kElementWords * 4u;
@@ -93,6 +95,11 @@ void AppBoard::main_loop_pass() {
   // Commands: the FDCAN interrupt's ring -> the fast loop's queue (a full queue keeps
   // the frame in the first ring for the next pass).
   while (commands_.size() < 8u && rx_.pop(f)) (void)commands_.push(f);
+  if (telemetry_full_.load(std::memory_order_acquire)) {
+    const app::TelemetrySnapshot t = telemetry_;
+    telemetry_full_.store(false, std::memory_order_release);
+    app::send_telemetry(t, main_outbox_);  // encoded here, never in the fast loop
+  }
   write_tx_fifo();
 }
 
@@ -203,6 +210,15 @@ void AppBoard::adc_isr() {
 
   (void)app_.fast_step(s, board_faults, now_us, outbox_, duties_);
   apply(duties_);
+  app::TelemetrySnapshot t{};
+  if (app_.take_telemetry(t)) {
+    if (!telemetry_full_.load(std::memory_order_acquire)) {
+      telemetry_ = t;
+      telemetry_full_.store(true, std::memory_order_release);
+    } else {
+      ++telemetry_dropped_;
+    }
+  }
   if ((word(r_.tim1 + tim::kSr) & tim::kSrUif) != 0u) ++stats_.late_updates;
 }
 

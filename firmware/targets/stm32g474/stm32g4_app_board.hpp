@@ -199,7 +199,7 @@ class AppBoard {
   std::uint64_t now_us() const { return clock_.now_us(); }
   bool offsets_done() const { return offsets_.done(); }
   float offset_counts(std::uint32_t k) const { return offset_counts_[k]; }
-  std::uint32_t tx_dropped() const { return tx_.dropped(); }
+  std::uint32_t tx_dropped() const { return tx_.dropped() + tx_main_.dropped() + telemetry_dropped_; }
   std::uint32_t rx_dropped() const { return rx_.dropped() + commands_.dropped(); }
 
  private:
@@ -214,6 +214,14 @@ class AppBoard {
   CommandRing commands_{};  // main loop -> ADC interrupt
   TxRing tx_{};             // ADC interrupt -> main loop
   TxQueueOutbox outbox_{tx_};
+  // Telemetry: the fast loop leaves a snapshot (a copy) here, the main loop encodes
+  // it (the codec's double-precision scaling is soft float on the M4F, about 10k
+  // instructions: more than a PWM period) into its own queue.
+  app::TelemetrySnapshot telemetry_{};
+  std::atomic<bool> telemetry_full_{false};
+  std::uint32_t telemetry_dropped_ = 0;  // snapshots the main loop had not taken yet
+  TxRing tx_main_{};        // main loop -> main loop (encoded telemetry)
+  TxQueueOutbox main_outbox_{tx_main_};
   app::DutyCommand duties_{};
   OffsetCalibration<6> offsets_;
   float offset_counts_[6] = {};

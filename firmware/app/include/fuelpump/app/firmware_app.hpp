@@ -9,8 +9,13 @@
 //   on_command()  every FuelCommand / DriveControl frame of the command link,
 //                 through the E2E receiver (rejections counted per reason);
 //   poll()        timeouts that no sample triggers;
-//   Outbox        the frames the application sends (telemetry, every
-//                 telemetry_every_steps periods and on every safe stop);
+//   Outbox        the frames the application sends (TelemetryStatus on every
+//                 safe stop);
+//   take_telemetry()  every telemetry_every_steps periods the fast step keeps a
+//                 snapshot (a copy, cheap); the board hands it to
+//                 send_telemetry() where encoding may take its time (the
+//                 MCU's main loop: the codec's scaling is double precision,
+//                 about 10k instructions on an M4F, more than a period);
 //   now_us        one clock for every call, the board's (see below).
 // No OS, no heap, no exceptions, no per-target code.
 //
@@ -69,6 +74,22 @@ class Outbox {
   virtual void send(const CanFrame& f) = 0;
 };
 
+// Telemetry of one period, as the fast step saw it: encoded and sent by
+// send_telemetry() wherever the board can afford it.
+struct TelemetrySnapshot {
+  core::DriveTelemetry<float> drive;
+  float flowmeter_m3_s;
+  pr::TelemetryStatus status;
+};
+
+// TelemetryFlow, TelemetryCurrents, TelemetryStatus of one snapshot.
+inline void send_telemetry(const TelemetrySnapshot& s, Outbox& out) {
+  CanFrame f{};
+  if (pr::encode(to_telemetry_flow(s.drive, s.flowmeter_m3_s), f)) out.send(f);
+  if (pr::encode(to_telemetry_currents(s.drive), f)) out.send(f);
+  if (pr::encode(s.status, f)) out.send(f);
+}
+
 // What the board applies for one period.
 struct DutyCommand {
   float duty[core::kPhases];
@@ -103,6 +124,11 @@ class FirmwareApp {
   bool last_step_ran() const { return stepped_; }
   // For a board that paces the steps on the commands (HIL lockstep).
   std::uint64_t run_steps() const { return run_steps_; }                      // steps since the start
+  // Slow-loop ticks the drive will have run once the next step is done (the
+  // drive's slow loop runs at the tail of every slow_divider-th step).
+  std::uint64_t slow_ticks_after_next_step() const {
+    return slow_ticks_ + (tick_in_period_ + 1U == cfg_.drive.slow_divider ? 1U : 0U);
+  }
   std::uint64_t fuel_commands_since_start() const { return fuel_accepted_ - fuel_at_start_; }
   bool ready_to_start() const {
     return control_seen_ && control_.enable && fuel_accepted_ > fuel_at_start_ && latched_ == 0U;
@@ -114,6 +140,7 @@ class FirmwareApp {
     const pr::CommandRx r = rx_.process(f, now_us);
     if (r.ok() && r.kind == pr::CommandKind::kFuel) {
       fuel_ = r.fuel;
+      cmd_ = to_drive_command<float>(fuel_, true);  // converted once here, not every period
       ++fuel_accepted_;
     } else if (r.ok() && r.kind == pr::CommandKind::kControl) {
       control_ = r.control;
@@ -145,7 +172,6 @@ class FirmwareApp {
       safe_stop(sample_faults, out);
       return false;
     }
-    cmd_ = to_drive_command<float>(fuel_, true);
     drive_.step(in, cmd_, out_);
     std::uint32_t after = 0;  // overspeed (the estimate) and the duties themselves, before any is applied
     if (!within(drive_.telemetry().omega_rad_s, -cfg_.limits.overspeed_rad_s, cfg_.limits.overspeed_rad_s)) {
@@ -162,10 +188,27 @@ class FirmwareApp {
     }
     ++run_steps_;
     ++n_.steps;
+    if (++tick_in_period_ == cfg_.drive.slow_divider) {  // counters, not a 64-bit modulo: no division on the MCU
+      tick_in_period_ = 0;
+      ++slow_ticks_;
+    }
     stepped_ = true;
     for (int i = 0; i < core::kPhases; ++i) duties.duty[i] = out_.duty[i];
     duties.enable = true;
-    if (run_steps_ % cfg_.telemetry_every_steps == 0U) send_telemetry(in, out);
+    if (++since_telemetry_ == cfg_.telemetry_every_steps) {
+      since_telemetry_ = 0;
+      telemetry_ = TelemetrySnapshot{drive_.telemetry(), in.flowmeter_m3_s, status()};
+      telemetry_due_ = true;
+    }
+    return true;
+  }
+
+  // The telemetry the last fast steps have due, once: true and the snapshot when
+  // there is one (a copy: call it in the fast step's context).
+  bool take_telemetry(TelemetrySnapshot& s) {
+    if (!telemetry_due_) return false;
+    s = telemetry_;
+    telemetry_due_ = false;
     return true;
   }
 
@@ -214,11 +257,14 @@ class FirmwareApp {
     core::DriveConfig<float> dc = cfg_.drive;
     dc.controller = to_controller_kind(control_.controller);
     drive_.configure(dc);
-    drive_.reset_steady(to_drive_command<float>(fuel_, true).flow_at_horizon_m3_s, in);
+    drive_.reset_steady(cmd_.flow_at_horizon_m3_s, in);
     if (n_.safe_stops > 0U) ++n_.recoveries;
     state_ = pr::DriveState::kRunning;
     faults_ = 0;
     run_steps_ = 0;
+    slow_ticks_ = 0;
+    tick_in_period_ = 0;
+    since_telemetry_ = 0;
     fuel_at_start_ = fuel_accepted_ - 1U;  // the command the start used counts as the first
   }
 
@@ -245,12 +291,6 @@ class FirmwareApp {
     return st;
   }
 
-  void send_telemetry(const core::SensorInputs<float>& in, Outbox& out) {
-    CanFrame f{};
-    if (pr::encode(to_telemetry_flow(drive_.telemetry(), in.flowmeter_m3_s), f)) out.send(f);
-    if (pr::encode(to_telemetry_currents(drive_.telemetry()), f)) out.send(f);
-    if (pr::encode(status(), f)) out.send(f);
-  }
 
   AppConfig cfg_{};
   core::Drive<float> drive_{};
@@ -264,6 +304,11 @@ class FirmwareApp {
   std::uint64_t fuel_accepted_ = 0;
   std::uint64_t fuel_at_start_ = 0;
   std::uint64_t run_steps_ = 0;
+  std::uint64_t slow_ticks_ = 0;       // slow-loop ticks since the start
+  std::uint32_t tick_in_period_ = 0;   // steps into the current slow period
+  std::uint32_t since_telemetry_ = 0;  // steps since the last telemetry
+  TelemetrySnapshot telemetry_{};
+  bool telemetry_due_ = false;
   std::uint32_t faults_ = 0;   // FaultFlag | FaultFlagWide
   std::uint32_t latched_ = 0;  // faults that only DriveControl.fault_reset clears
   bool control_seen_ = false;

@@ -136,10 +136,7 @@ class HilIoLink {
   // Lockstep: the FuelCommand this step needs has been accepted.
   bool command_ready() const {
     if (!lockstep() || wait_abandoned_) return true;
-    const std::uint32_t n = app_.config().drive.slow_divider;
-    const std::uint64_t next_tick = app_.run_steps() + 1U;  // the drive's tick count after this step
-    const std::uint64_t ticks = next_tick / n;              // slow ticks up to and including this step
-    return app_.fuel_commands_since_start() >= 1U + ticks;
+    return app_.fuel_commands_since_start() >= 1U + app_.slow_ticks_after_next_step();
   }
 
   // The one clock: real time follows the wall clock, lockstep the plant's
@@ -160,7 +157,9 @@ class HilIoLink {
     to_sensor_inputs(s, in);
     DutyCommand d{};
     const bool ran = app_.fast_step(in, 0U, clock_us_, out, d);
-    send_pwm(d, s.frame_counter, out);
+    send_pwm(d, s.frame_counter, out);  // the duties first: the plant waits for them
+    TelemetrySnapshot t{};
+    if (app_.take_telemetry(t)) send_telemetry(t, out);
     return ran;
   }
 

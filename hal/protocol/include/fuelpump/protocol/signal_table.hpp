@@ -13,6 +13,11 @@
 
 namespace fuelpump::protocol {
 
+// Round half away from zero (no libm).
+constexpr std::int64_t round_half_away(double x) {
+  return x >= 0.0 ? static_cast<std::int64_t>(x + 0.5) : -static_cast<std::int64_t>(-x + 0.5);
+}
+
 struct ValueName {
   std::uint32_t value;
   const char* name;
@@ -31,6 +36,12 @@ struct SignalDef {
   bool is_float;             // IEEE 754 float32 (SIG_VALTYPE_ 1)
   const ValueName* values = nullptr;  // DBC VAL_ entries, if any
   std::uint8_t value_count = 0;
+  // Raw limits of [min, max] for the range-checked signals (integer, < 64 bits),
+  // computed once with the constexpr table: on the MCU (an M4F's FPU is single
+  // precision) two soft-double divisions per signal and frame cost thousands of
+  // instructions in the fast step.
+  std::int64_t raw_min = !is_float && length < 64U ? round_half_away((min - offset) / factor) : 0;
+  std::int64_t raw_max = !is_float && length < 64U ? round_half_away((max - offset) / factor) : 0;
 };
 
 struct MessageDef {
@@ -97,11 +108,6 @@ constexpr std::int64_t sign_extend(std::uint64_t raw, unsigned len) {
   return (raw & sign) != 0U ? static_cast<std::int64_t>(raw | ~low_mask(len)) : static_cast<std::int64_t>(raw);
 }
 
-// Round half away from zero (no libm).
-constexpr std::int64_t round_half_away(double x) {
-  return x >= 0.0 ? static_cast<std::int64_t>(x + 0.5) : -static_cast<std::int64_t>(-x + 0.5);
-}
-
 // Raw values the field can hold.
 constexpr std::int64_t field_raw_min(const SignalDef& s) {
   return s.is_signed ? -static_cast<std::int64_t>(std::uint64_t{1} << (s.length - 1U)) : 0;
@@ -118,8 +124,8 @@ constexpr std::int64_t field_raw_max(const SignalDef& s) {
 constexpr bool range_checked(const SignalDef& s) { return !s.is_float && s.length < 64U; }
 
 // Raw limits of the physical range [min, max] (range-checked signals only).
-constexpr std::int64_t range_raw_min(const SignalDef& s) { return round_half_away((s.min - s.offset) / s.factor); }
-constexpr std::int64_t range_raw_max(const SignalDef& s) { return round_half_away((s.max - s.offset) / s.factor); }
+constexpr std::int64_t range_raw_min(const SignalDef& s) { return s.raw_min; }
+constexpr std::int64_t range_raw_max(const SignalDef& s) { return s.raw_max; }
 
 constexpr std::int64_t read_raw(const SignalDef& s, const std::uint8_t* d) {
   const std::uint64_t u = get_bits(d, s.start_bit, s.length);
