@@ -22,14 +22,14 @@ add_test(NAME hil.emulator_killed_and_restarted
 set_tests_properties(hil.emulator_killed_and_restarted PROPERTIES LABELS hil TIMEOUT 120 RESOURCE_LOCK hil_udp_ports)
 
 # The engine controller's FuelCommand: out-of-range demands refused, not clamped.
-add_executable(fuelpump_fcc_link_tests test_fcc_link.cpp)
-target_link_libraries(fuelpump_fcc_link_tests PRIVATE fuelpump_app fuelpump_protocol fuelpump_warnings GTest::gtest_main)
-target_include_directories(fuelpump_fcc_link_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/hil_rig)
-gtest_discover_tests(fuelpump_fcc_link_tests PROPERTIES LABELS hil)
+add_executable(fuelpump_engine_link_tests test_engine_link.cpp)
+target_link_libraries(fuelpump_engine_link_tests PRIVATE fuelpump_app fuelpump_protocol fuelpump_warnings GTest::gtest_main)
+target_include_directories(fuelpump_engine_link_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/hil_rig)
+gtest_discover_tests(fuelpump_engine_link_tests PROPERTIES LABELS hil)
 
 # tools/hil and its programs (UDP): the launcher owns its processes (SIGKILL,
 # SIGTERM), a run writes complete outputs or fails naming the process, run
-# lengths in both modes, fuelpump-fadec's command line.
+# lengths in both modes, fuelpump-engine's command line.
 add_test(NAME hil.launcher_owns_processes
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_launcher_owns.sh ${PROJECT_SOURCE_DIR}/tools/hil
           $<TARGET_FILE_DIR:fuelpump-sim> ${CMAKE_CURRENT_BINARY_DIR}/hil_owns)
@@ -39,9 +39,9 @@ add_test(NAME hil.no_stale_or_partial_outputs
 add_test(NAME hil.durations
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_durations.sh ${PROJECT_SOURCE_DIR}/tools/hil
           $<TARGET_FILE_DIR:fuelpump-sim> ${CMAKE_CURRENT_BINARY_DIR}/hil_durations)
-add_test(NAME hil.fadec_command_line
-  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/fadec_cli.sh $<TARGET_FILE_DIR:fuelpump-fadec>
-          ${CMAKE_CURRENT_BINARY_DIR}/fadec_cli)
+add_test(NAME hil.engine_command_line
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/engine_cli.sh $<TARGET_FILE_DIR:fuelpump-engine>
+          ${CMAKE_CURRENT_BINARY_DIR}/engine_cli)
 set_tests_properties(hil.launcher_owns_processes hil.no_stale_or_partial_outputs hil.durations
   PROPERTIES LABELS hil TIMEOUT 120 RESOURCE_LOCK hil_udp_ports)
-set_tests_properties(hil.fadec_command_line PROPERTIES LABELS hil TIMEOUT 60)
+set_tests_properties(hil.engine_command_line PROPERTIES LABELS hil TIMEOUT 60)

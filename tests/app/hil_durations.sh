@@ -30,7 +30,7 @@ if "$hil" --bin "$bin" --bus udp:127.0.0.1:15230 --mode realtime --unprivileged 
   rows=$(($(wc -l <"$out/realtime/run.csv") - 1))
   stale=$(sed -n 's/.*"stale_rows": \([0-9]*\).*/\1/p' "$out/realtime/metrics.json")
   [ -n "$stale" ] && [ "$stale" -lt "$rows" ] || no "realtime: stale_rows ${stale:-missing} of $rows rows"
-  grep -Eq 'fuelpump-fadec: realtime, [1-9][0-9]* FuelCommands sent, [1-9][0-9]* telemetry' "$out/realtime.out" \
+  grep -Eq 'fuelpump-engine: realtime, [1-9][0-9]* FuelCommands sent, [1-9][0-9]* telemetry' "$out/realtime.out" \
     || no "realtime: the engine controller saw no telemetry"
 else
   cat "$out/realtime.out"; no "realtime without --duration failed"

@@ -11,8 +11,8 @@ mkdir -p "$out"
 p=15300
 "$bin/fuelpump-fw" --bus "udp:127.0.0.1:$((p+1)):$p,$((p+2))" 2>"$out/fw.log" &
 fw=$!
-"$bin/fuelpump-fadec" --bus "udp:127.0.0.1:$((p+2)):$((p+1))" --case 3 --mode lockstep 2>"$out/fadec.log" &
-fadec=$!
+"$bin/fuelpump-engine" --bus "udp:127.0.0.1:$((p+2)):$((p+1))" --case 3 --mode lockstep 2>"$out/engine.log" &
+engine=$!
 sleep 0.3
 "$bin/fuelpump-plant" --bus "udp:127.0.0.1:$p:$((p+1)),$((p+2))" --case 3 --mode lockstep 2>"$out/plant1.log" &
 plant=$!
@@ -22,7 +22,7 @@ sleep 1.5   # the firmware's lockstep I/O timeout is 1 s of wall clock
 fail=0
 "$bin/fuelpump-plant" --bus "udp:127.0.0.1:$p:$((p+1)),$((p+2))" --case 3 --mode lockstep 2>"$out/plant2.log" \
   || { echo "FAILED: the new emulator's run did not complete"; fail=1; }
-kill -TERM "$fw" "$fadec" 2>/dev/null; wait "$fw"; wait "$fadec"
+kill -TERM "$fw" "$engine" 2>/dev/null; wait "$fw"; wait "$engine"
 cat "$out/fw.log" "$out/plant2.log"
 grep -Eq ' 1 safe stops, 1 recoveries' "$out/fw.log" || { echo "FAILED: expected 1 safe stop and 1 recovery"; fail=1; }
 [ $fail -eq 0 ] && echo "killed emulator: safe stop; new emulator: whole run answered: ok"

@@ -7,7 +7,7 @@
 #include <limits>
 #include <vector>
 
-#include "fcc_link.hpp"
+#include "engine_link.hpp"
 #include "fuelpump/app/firmware_app.hpp"
 #include "fuelpump_preview_gains_default.hpp"
 

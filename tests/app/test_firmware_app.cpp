@@ -5,7 +5,7 @@
 #include <limits>
 #include <vector>
 
-#include "fcc_link.hpp"
+#include "engine_link.hpp"
 #include "fuelpump_preview_gains_default.hpp"
 
 namespace fa = fuelpump::app;
@@ -414,7 +414,9 @@ TEST_F(App, LockstepEngineControllerKilledIsACommandTimeoutIn50msOfSimulatedTime
   std::uint32_t k = 0;
   // 100 slow periods with their FuelCommands, then the engine controller dies
   for (; k < 1000; ++k) {
-    if (!app.on_frame(sensor(k), wall, out)) ASSERT_TRUE(app.on_frame(fuel(20.0), wall, out)) << k;
+    if (!app.on_frame(sensor(k), wall, out)) {
+      ASSERT_TRUE(app.on_frame(fuel(20.0), wall, out)) << k;
+    }
     if (k % 200 == 199) app.on_frame(control(true, true), wall, out);
   }
   const std::uint64_t last_command_sim_us = 999 * 50;

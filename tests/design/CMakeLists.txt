@@ -23,7 +23,18 @@ fuelpump_design_cli_test(defaults_print_figures "" 0
 fuelpump_design_cli_test(help_names_sda "--help" 0 "-DEXPECT_STDOUT=structure-preserving")
 fuelpump_design_cli_test(json_is_parseable "--json" 0 -DJSON=ON)
 fuelpump_design_cli_test(bandwidth_check "--bandwidth-check" 0 "-DEXPECT_STDOUT=f_n = .*zeta")
-fuelpump_design_cli_test(unknown_option_exits_2 "--bogus" 2 "-DEXPECT_STDERR=unknown argument")
+fuelpump_design_cli_test(unknown_option_exits_2 "--bogus" 2 "-DEXPECT_STDERR=not expected: --bogus")
+# The slow loop's physical range (100 Hz .. 20 kHz), on the command line and in a
+# config file: a bad argument (2), not a design failure (1).
+fuelpump_design_cli_test(slow_hz_out_of_range_exits_2 "--slow-hz|1e-300" 2
+  "-DEXPECT_STDERR=--slow-hz: '1e-300' is outside \\[100, 20000\\]")
+fuelpump_design_cli_test(slow_hz_above_range_exits_2 "--slow-hz=20001" 2
+  "-DEXPECT_STDERR=--slow-hz: '20001' is outside \\[100, 20000\\]")
+fuelpump_design_cli_test(slow_hz_in_config_out_of_range_exits_2
+  "--config|${CMAKE_CURRENT_SOURCE_DIR}/slow_hz_out_of_range.cfg" 2
+  "-DEXPECT_STDERR=slow_hz_out_of_range.cfg:2: slow_hz: slow-loop rate 1e-300 Hz is outside")
+fuelpump_design_cli_test(config_not_a_file_exits_2 "--config|${CMAKE_CURRENT_SOURCE_DIR}" 2
+  "-DEXPECT_STDERR=--config: .* is not a regular file")
 fuelpump_design_cli_test(bad_weight_exits_2 "--r|0,1" 2 "-DEXPECT_STDERR=positive definite")
 fuelpump_design_cli_test(undetectable_exits_2 "--qe|1e4,0" 2 "-DEXPECT_STDERR=not detectable")
 fuelpump_design_cli_test(preview_too_long_exits_2 "--preview-ms|17" 2

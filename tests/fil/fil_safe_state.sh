@@ -15,8 +15,8 @@ rm -f "$out"/*
 "$bin/fuelpump-fil-bridge" --bus "udp:127.0.0.1:$((p+1)):$p,$((p+2))" --elf "$elf" --max-steps 20000 \
   --bus-log "$out/bus.log" --step-log "$out/fw_steps.csv" 2>"$out/fw.log" &
 fw=$!
-"$bin/fuelpump-fadec" --bus "udp:127.0.0.1:$((p+2)):$((p+1))" --case 3 --mode lockstep 2>"$out/fadec1.log" &
-fadec=$!
+"$bin/fuelpump-engine" --bus "udp:127.0.0.1:$((p+2)):$((p+1))" --case 3 --mode lockstep 2>"$out/engine1.log" &
+engine=$!
 sleep 0.5
 "$bin/fuelpump-plant" --bus "udp:127.0.0.1:$p:$((p+1)),$((p+2))" --case 3 --mode lockstep 2>"$out/plant.log" &
 plant=$!
@@ -31,15 +31,15 @@ g = int(fid, 16).to_bytes(4, 'little') + bytes([len(d), 0, 0, 0]) + d
 socket.socket(socket.AF_INET, socket.SOCK_DGRAM).sendto(g + bytes(72 - len(g)), ('127.0.0.1', int(sys.argv[2])))
 " "$frame" $((p+1))
 sleep 5
-kill -KILL "$fadec"; wait "$fadec" 2>/dev/null
+kill -KILL "$engine"; wait "$engine" 2>/dev/null
 killed_ns=$(date +%s%N)
 # 200 ms of wall clock before the node stops waiting for it, then 50 ms of simulated time (1000 steps)
 sleep 14
-"$bin/fuelpump-fadec" --bus "udp:127.0.0.1:$((p+2)):$((p+1))" --case 3 --mode lockstep 2>"$out/fadec2.log" &
-fadec=$!
+"$bin/fuelpump-engine" --bus "udp:127.0.0.1:$((p+2)):$((p+1))" --case 3 --mode lockstep 2>"$out/engine2.log" &
+engine=$!
 fail=0
 wait "$plant" || { echo "FAILED: the plant's run did not complete (a SensorFrame not answered)"; fail=1; }
-kill -TERM "$fadec" 2>/dev/null; wait "$fadec"
+kill -TERM "$engine" 2>/dev/null; wait "$engine"
 kill -TERM "$fw"; wait "$fw" || { echo "FAILED: fuelpump-fil-bridge ended with an error"; fail=1; }
 cat "$out/fw.log"
 grep -q 'rejected 1: bad_crc 1$' "$out/fw.log" || { echo "FAILED: the corrupted FuelCommand was not rejected as bad_crc, once"; fail=1; }

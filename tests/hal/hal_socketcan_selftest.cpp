@@ -124,7 +124,7 @@ int main(int argc, char** argv) {
   fw_opt.rx_ids = ids(fp::kFirmwareRxIds, sizeof fp::kFirmwareRxIds / sizeof fp::kFirmwareRxIds[0]);
   fh::BusOptions plant_opt;
   plant_opt.rx_ids = ids(fp::kPlantRxIds, sizeof fp::kPlantRxIds / sizeof fp::kPlantRxIds[0]);
-  for (std::uint32_t id : fp::kFccRxIds) plant_opt.rx_ids.push_back(id);  // the plant process plays FCC
+  for (std::uint32_t id : fp::kEngineRxIds) plant_opt.rx_ids.push_back(id);  // this process also plays the engine controller
   fh::BusOptions own_opt;
   own_opt.receive_own = true;
   own_opt.rx_ids = {0x7F0};

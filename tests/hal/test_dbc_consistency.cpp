@@ -43,7 +43,7 @@ TEST(DbcConsistency, NodesAreTheSendersAndReceivers) {
   const dbc::File& f = the_dbc();
   std::set<std::string> nodes;
   for (const dbc::Node& n : f.nodes) nodes.insert(n.name);
-  EXPECT_EQ(nodes, (std::set<std::string>{"FIRMWARE", "PLANT", "FCC"}));
+  EXPECT_EQ(nodes, (std::set<std::string>{"FIRMWARE", "PLANT", "ENGINE"}));
   for (const fp::MessageDef* m : fp::kAllMessages) {
     EXPECT_EQ(nodes.count(m->sender), 1U) << m->name;
     EXPECT_EQ(nodes.count(m->receiver), 1U) << m->name;

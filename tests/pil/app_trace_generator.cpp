@@ -20,7 +20,7 @@
 #include <stdexcept>
 
 #include "closed_loop.hpp"
-#include "fcc_link.hpp"
+#include "engine_link.hpp"
 #include "fuelpump/app/protocol_link.hpp"
 #include "fuelpump/pil/host_trace_io.hpp"
 #include "fuelpump/pil/kernel.hpp"

@@ -54,7 +54,7 @@ void write_rx_element(std::uint32_t* ram, std::uintptr_t fifo_offset, std::uint3
   for (std::uint32_t i = 0; i < f.len; ++i) e[2u + i / 4u] |= static_cast<std::uint32_t>(f.data[i]) << (8u * (i % 4u));
 }
 
-// The FCC's side of a Tx buffer element.
+// The engine controller's side of a Tx buffer element.
 CanFrame read_tx_element(const std::uint32_t* ram, std::uint32_t index) {
   const std::uint32_t* e = ram + (g4::fdcan::kRamTxBuffers + index * 18u * 4u) / 4u;
   CanFrame f{};

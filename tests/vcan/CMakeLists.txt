@@ -59,7 +59,7 @@ if(NOT FUELPUMP_SANITIZE)
     COMMAND fuelpump-sim --case 3 --csv ${CMAKE_CURRENT_BINARY_DIR}/case3_pasmc.csv)
   set_tests_properties(vcan.hil_reference PROPERTIES LABELS vcan FIXTURES_SETUP vcan_hil_ref)
   set(hil_files)
-  foreach(t fuelpump-fw fuelpump-plant fuelpump-fadec fuelpump-hil-report fuelpump-frame)
+  foreach(t fuelpump-fw fuelpump-plant fuelpump-engine fuelpump-hil-report fuelpump-frame)
     list(APPEND hil_files --file $<TARGET_FILE:${t}>:/usr/local/bin/${t})
   endforeach()
   add_test(NAME vcan.hil_lockstep_case3

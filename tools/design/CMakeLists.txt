@@ -5,12 +5,13 @@ add_library(fuelpump_design STATIC
   src/report.cpp
   src/cli.cpp)
 target_include_directories(fuelpump_design PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# fuelpump_cli: the house parser (CLI11); PUBLIC, as callers of add_cli_options need it.
 target_link_libraries(fuelpump_design
-  PUBLIC fuelpump_core Eigen3::Eigen
+  PUBLIC fuelpump_core fuelpump_cli Eigen3::Eigen
   PRIVATE fuelpump_warnings)
 
 add_executable(fuelpump-design src/main.cpp)
-target_link_libraries(fuelpump-design PRIVATE fuelpump_design fuelpump_warnings)
+target_link_libraries(fuelpump-design PRIVATE fuelpump_design fuelpump_cli fuelpump_warnings)
 
 # Rewrites the checked-in firmware header from the default design. Runs from the
 # repository root with a relative path, so the command recorded in the header is

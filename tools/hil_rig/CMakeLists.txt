@@ -1,10 +1,10 @@
 # The HIL rig's own programs (the firmware and plant processes live with their code):
-#   fuelpump-fadec       plays the engine controller on the bus
+#   fuelpump-engine      plays the engine controller on the bus
 #   fuelpump-hil-report  two processes' logs -> the trace CSV and metrics of fuelpump-sim
 # The launcher is the script tools/hil.
-add_executable(fuelpump-fadec fadec_main.cpp)
-target_include_directories(fuelpump-fadec PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fuelpump-fadec PRIVATE fuelpump_app fuelpump_hal_linux fuelpump_rig fuelpump_rt fuelpump_cli fuelpump_warnings)
+add_executable(fuelpump-engine engine_main.cpp)
+target_include_directories(fuelpump-engine PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fuelpump-engine PRIVATE fuelpump_app fuelpump_hal_linux fuelpump_rig fuelpump_rt fuelpump_cli fuelpump_warnings)
 
 add_executable(fuelpump-hil-report hil_report_main.cpp)
 # The firmware's step log record (fuelpump/app/step_record.hpp) is read back here.

@@ -1,6 +1,6 @@
 #include "closed_loop.hpp"
 
-#include "fcc_link.hpp"
+#include "engine_link.hpp"
 #include "fuelpump/app/firmware_app.hpp"
 #include "fuelpump/rig/plant_errors.hpp"
 
@@ -152,10 +152,10 @@ void finish_metrics(RunResult& res, const Trace& tr, const Scenario& sc, const p
 }  // namespace
 
 namespace {
-constexpr std::size_t kControlEverySteps = 200;  // DriveControl every 10 ms, as fuelpump-fadec sends it
+constexpr std::size_t kControlEverySteps = 200;  // DriveControl every 10 ms, as fuelpump-engine sends it
 
-// The engine controller's frames for the in-process application (fcc_link.hpp:
-// the same encoding fuelpump-fadec sends).
+// The engine controller's frames for the in-process application (engine_link.hpp:
+// the same encoding fuelpump-engine sends).
 class EngineCommands {
  public:
   EngineCommands(core::ControllerKind controller, double horizon_s) : controller_(controller), horizon_s_(horizon_s) {}
@@ -235,9 +235,9 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
   ac.drive = cfg;
   app::FirmwareApp fw;
   fw.configure(ac);
-  EngineCommands fcc(opt.controller, preview_s);
+  EngineCommands engine(opt.controller, preview_s);
   const auto period_us = static_cast<std::uint64_t>(std::llround(1e6 / pwm_hz));
-  fcc.control(fw, 0);
+  engine.control(fw, 0);
 
   const double tf = plant.pwm_period_s();
   const auto steps = static_cast<std::size_t>(std::llround(sc.duration_s / tf));
@@ -259,9 +259,9 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
     // the engine controller: the demand for the next slow tick on the period that
     // ends the slow period (this one, when the drive's tick count says so), and
     // DriveControl every 10 ms
-    if (k > 0 && k % kControlEverySteps == 0) fcc.control(fw, t_us);
+    if (k > 0 && k % kControlEverySteps == 0) engine.control(fw, t_us);
     if (fw.state() != protocol::DriveState::kRunning || fw.run_steps() % cfg.slow_divider == cfg.slow_divider - 1U) {
-      fcc.fuel(fw, sc.flow_command_m3_s(s.t_s + preview_s), t_us);
+      engine.fuel(fw, sc.flow_command_m3_s(s.t_s + preview_s), t_us);
     }
     app::DutyCommand duties{};
     fw.fast_step(in, 0U, t_us, outbox, duties);

@@ -1,14 +1,39 @@
 #include "fuelpump/design/cli.hpp"
 
+#include "fuelpump/cli/cli.hpp"
+
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <fstream>
 #include <functional>
 #include <map>
+#include <sstream>
 
 namespace fuelpump::design {
 namespace {
+
+// A config file is a few lines; the limit keeps a wrong path (a log, an image) out.
+constexpr std::uintmax_t kMaxConfigBytes = 64 * 1024;
+
+constexpr char kDescription[] = R"(Designs the discrete preview LQ servo of the fuel-pump drive (incremental
+Tomizuka/Katayama form on the feedback-linearised model) and prints the gains.
+The discrete algebraic Riccati equation is solved by the structure-preserving
+doubling algorithm (SDA), with a fixed iteration cap and a relative-change
+stopping rule; stabilisability and detectability are checked first.
+Options apply left to right; a later one wins (also over an earlier --config).)";
+
+constexpr char kFooter[] = R"(Always printed: Riccati residual, SDA iteration count, closed-loop eigenvalues.
+A relative residual above 1e-9 gives a warning and --header is refused.
+Exit status: 0 ok, 2 bad arguments or weights (incl. not detectable),
+1 design failure (no convergence, residual too large for --header) or output error.)";
+
+std::string number_text(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
 
 std::string trim(const std::string& s) {
   const auto b = s.find_first_not_of(" \t\r");
@@ -62,7 +87,10 @@ const std::map<std::string, Setter>& setters() {
       {"slow_hz",
        [](const std::string& v, const std::string& what, DesignSpec& s) {
          const double hz = parse_number(v, what);
-         if (!(hz > 0.0)) throw CliError(what + ": slow-loop rate must be > 0 Hz");
+         if (!(hz >= kSlowHzMin && hz <= kSlowHzMax)) {
+           throw CliError(what + ": slow-loop rate " + trim(v) + " Hz is outside [" + number_text(kSlowHzMin) +
+                          ", " + number_text(kSlowHzMax) + "] Hz");
+         }
          s.slow_period_s = 1.0 / hz;
        }},
       {"preview_ms",
@@ -118,85 +146,78 @@ void apply_config_file(const std::string& path, DesignSpec& spec) {
   apply_config(in, path, spec);
 }
 
-CliOptions parse_cli(const std::vector<std::string>& args) {
-  CliOptions o;
-  o.command_line = "fuelpump-design";
-  for (const auto& a : args) o.command_line += " " + quote_if_needed(a);
-
-  static const std::map<std::string, std::string> option_key = {
-      {"--slow-hz", "slow_hz"}, {"--preview-ms", "preview_ms"}, {"--qe", "qe"},
-      {"--qz", "qz"},           {"--r", "r"}};
-  for (std::size_t i = 0; i < args.size(); ++i) {
-    std::string name = args[i];
-    std::optional<std::string> inline_value;
-    if (name.rfind("--", 0) == 0) {
-      const auto eq = name.find('=');
-      if (eq != std::string::npos) {
-        inline_value = name.substr(eq + 1);
-        name = name.substr(0, eq);
-      }
-    }
-    const auto value = [&]() -> std::string {
-      if (inline_value) return *inline_value;
-      if (i + 1 >= args.size()) throw CliError(name + ": missing value");
-      return args[++i];
-    };
-    const auto no_value = [&]() {
-      if (inline_value) throw CliError(name + ": takes no value");
-    };
-    if (name == "--help" || name == "-h") {
-      no_value();
-      o.help = true;
-    } else if (name == "--json") {
-      no_value();
-      o.json = true;
-    } else if (name == "--bandwidth-check") {
-      no_value();
-      o.bandwidth_check = true;
-    } else if (name == "--header") {
-      const std::string p = value();
-      if (p.empty()) throw CliError("--header: empty path");
-      o.header_path = p;
-    } else if (name == "--config") {
-      apply_config_file(value(), o.spec);
-    } else if (const auto it = option_key.find(name); it != option_key.end()) {
-      const std::string v = value();
-      setters().at(it->second)(v, name, o.spec);
-    } else {
-      throw CliError("unknown argument '" + args[i] + "' (see --help)");
-    }
-  }
-  return o;
+std::string recorded_command_line(const std::vector<std::string>& args) {
+  std::string line = "fuelpump-design";
+  for (const auto& a : args) line += " " + quote_if_needed(a);
+  return line;
 }
 
-std::string usage_text() {
-  return R"(usage: fuelpump-design [options]
+void add_cli_options(CLI::App& app, CliOptions& o) {
+  app.description(kDescription);
+  app.footer(kFooter);
+  // Every value option runs at parse time, so the options apply left to right and a
+  // repeated one (or one after --config) wins; the setters are the config file's.
+  const auto set = [&app, &o](const char* name, const char* key, const char* type, const std::string& help) {
+    return app
+        .add_option_function<std::string>(
+            name,
+            [&o, name, key](const std::string& v) {
+              try {
+                setters().at(key)(v, name, o.spec);
+              } catch (const CliError& e) {
+                throw CLI::ValidationError(e.what());
+              }
+            },
+            help)
+        ->type_name(type)
+        ->trigger_on_parse();
+  };
+  set("--slow-hz", "slow_hz", "F", "slow-loop rate in Hz, Ts = 1/F (default 2000)")
+      ->check(fuelpump::cli::finite_range(kSlowHzMin, kSlowHzMax));
+  set("--preview-ms", "preview_ms", "L", "preview length l_y in ms, M = round(l_y/Ts) (default 2, M <= 32)");
+  set("--qe", "qe", "a,b", "Qe = diag(a, b) on e = [id A, omega rad/s] (default 1e4,1e4)");
+  set("--qz", "qz", "a,b,c", "Qz = diag(a, b, c) on dz = [A, rad/s, rad/s^2] per step (default 1,1,1e-6)");
+  set("--r", "r", "a,b", "R = diag(a, b) on dv = [A/s, rad/s^3] per step, > 0 (default 1e-2,1e-9)");
+  app.add_option_function<std::string>(
+         "--config",
+         [&o](const std::string& path) {
+           try {
+             apply_config_file(path, o.spec);
+           } catch (const CliError& e) {
+             throw CLI::ValidationError(e.what());
+           }
+         },
+         "key = value lines (slow_hz, preview_ms, qe, qz, r); # comments")
+      ->check(fuelpump::cli::input_file(kMaxConfigBytes))
+      ->trigger_on_parse();
+  app.add_option_function<std::string>(
+         "--header",
+         [&o](const std::string& path) {
+           if (path.empty()) throw CLI::ValidationError("--header", "empty path");
+           o.header_path = path;
+         },
+         "write the firmware header (PreviewGains<float>, %.9g floats)")
+      ->type_name("OUT.hpp")
+      ->trigger_on_parse();
+  app.add_flag("--json", o.json, "print gains and figures as JSON only (stdout stays valid JSON)");
+  app.add_flag("--bandwidth-check", o.bandwidth_check,
+               "print closed-loop poles as z and as continuous f_n [Hz], zeta");
+}
 
-Designs the discrete preview LQ servo of the fuel-pump drive (incremental
-Tomizuka/Katayama form on the feedback-linearised model) and prints the gains.
-The discrete algebraic Riccati equation is solved by the structure-preserving
-doubling algorithm (SDA), with a fixed iteration cap and a relative-change
-stopping rule; stabilisability and detectability are checked first.
-
-options (applied left to right; a later one wins):
-  --slow-hz F        slow-loop rate in Hz, Ts = 1/F             (default 2000)
-  --preview-ms L     preview length l_y in ms, M = round(l_y/Ts) (default 2, M <= 32)
-  --qe a,b           Qe = diag(a, b) on e = [id A, omega rad/s]  (default 1e4,1e4)
-  --qz a,b,c         Qz = diag(a, b, c) on dz = [A, rad/s, rad/s^2] per step
-                                                                 (default 1,1,1e-6)
-  --r a,b            R = diag(a, b) on dv = [A/s, rad/s^3] per step, > 0
-                                                                 (default 1e-2,1e-9)
-  --config FILE      key = value lines (slow_hz, preview_ms, qe, qz, r); # comments
-  --header OUT.hpp   write the firmware header (PreviewGains<float>, %.9g floats)
-  --json             print gains and figures as JSON only (stdout stays valid JSON)
-  --bandwidth-check  print closed-loop poles as z and as continuous f_n [Hz], zeta
-  --help             this text
-
-Always printed: Riccati residual, SDA iteration count, closed-loop eigenvalues.
-A relative residual above 1e-9 gives a warning and --header is refused.
-Exit status: 0 ok, 2 bad arguments or weights (incl. not detectable),
-1 design failure (no convergence, residual too large for --header) or output error.
-)";
+CliOptions parse_cli(const std::vector<std::string>& args) {
+  CliOptions o;
+  o.command_line = recorded_command_line(args);
+  CLI::App app{"", "fuelpump-design"};
+  add_cli_options(app, o);
+  std::vector<std::string> reversed(args.rbegin(), args.rend());  // CLI11 takes them last first
+  try {
+    app.parse(reversed);
+  } catch (const CLI::CallForHelp&) {
+    o.help = true;
+  } catch (const CLI::ParseError& e) {
+    throw CliError(e.what());
+  }
+  return o;
 }
 
 }  // namespace fuelpump::design

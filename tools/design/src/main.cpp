@@ -1,4 +1,5 @@
 // fuelpump-design: gain-design tool of the preview LQ servo (see README.md).
+#include "fuelpump/cli/cli.hpp"
 #include "fuelpump/design/cli.hpp"
 #include "fuelpump/design/preview_design.hpp"
 #include "fuelpump/design/report.hpp"
@@ -12,26 +13,17 @@
 namespace {
 
 constexpr int kExitDesignFailure = 1;
-constexpr int kExitBadArguments = 2;
+constexpr int kExitBadArguments = 2;  // also fuelpump::cli::parse's status for a bad command line
 
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace fuelpump::design;
-  std::vector<std::string> args;
-  for (int i = 1; i < argc; ++i) args.emplace_back(argv[i]);
-
   CliOptions opt;
-  try {
-    opt = parse_cli(args);
-  } catch (const CliError& e) {
-    std::cerr << "fuelpump-design: " << e.what() << "\n";
-    return kExitBadArguments;
-  }
-  if (opt.help) {
-    std::cout << usage_text();
-    return 0;
-  }
+  opt.command_line = recorded_command_line(std::vector<std::string>(argv + 1, argv + argc));
+  CLI::App app{"", "fuelpump-design"};
+  add_cli_options(app, opt);
+  if (const int rc = fuelpump::cli::parse(app, argc, argv); rc >= 0) return rc;
 
   DesignResult result;
   try {

@@ -9,14 +9,14 @@
 //     0x100 PwmCommand   FIRMWARE -> PLANT     48 bytes
 //     0x101 SensorFrame  PLANT -> FIRMWARE     48 bytes
 //   Command link (classic CAN 2.0, 8 bytes, E2E header):
-//     0x200 FuelCommand  FCC -> FIRMWARE       every 0.5 ms (slow loop)
-//     0x201 DriveControl FCC -> FIRMWARE       every 10 ms
+//     0x200 FuelCommand  ENGINE -> FIRMWARE    every 0.5 ms (slow loop)
+//     0x201 DriveControl ENGINE -> FIRMWARE    every 10 ms
 //   Telemetry (classic CAN 2.0, 8 bytes, no E2E header):
 //     0x300 TelemetryFlow, 0x301 TelemetryCurrents, 0x302 TelemetryStatus
-//                        FIRMWARE -> FCC       every 10 ms
+//                        FIRMWARE -> ENGINE    every 10 ms
 //
-// FCC is the fuel control computer that demands the flow; in HIL the plant emulator
-// process (or a test harness) plays it.
+// ENGINE is the engine controller that demands the flow; in HIL the fuelpump-engine
+// process (tools/hil_rig) or a test harness plays it.
 #include <cstddef>
 #include <cstdint>
 
@@ -36,7 +36,7 @@ inline constexpr std::uint32_t kIdTelemetryStatus = 0x302;
 // What each process needs in its receive filter.
 inline constexpr std::uint32_t kFirmwareRxIds[] = {kIdSensorFrame, kIdFuelCommand, kIdDriveControl};
 inline constexpr std::uint32_t kPlantRxIds[] = {kIdPwmCommand};
-inline constexpr std::uint32_t kFccRxIds[] = {kIdTelemetryFlow, kIdTelemetryCurrents, kIdTelemetryStatus};
+inline constexpr std::uint32_t kEngineRxIds[] = {kIdTelemetryFlow, kIdTelemetryCurrents, kIdTelemetryStatus};
 
 inline constexpr int kPhaseCount = 6;  // order a1 b1 c1 a2 b2 c2
 
@@ -224,19 +224,19 @@ inline constexpr MessageDef kSensorFrameDef = {
     "SensorFrame", kIdSensorFrame, 48, true, "PLANT", "FIRMWARE", 50, 0, 0, 0,
     kSensorFrameSignals, count_of(kSensorFrameSignals)};
 inline constexpr MessageDef kFuelCommandDef = {
-    "FuelCommand", kIdFuelCommand, 8, false, "FCC", "FIRMWARE", 500, 0x0F20, 2, 50,
+    "FuelCommand", kIdFuelCommand, 8, false, "ENGINE", "FIRMWARE", 500, 0x0F20, 2, 50,
     kFuelCommandSignals, count_of(kFuelCommandSignals)};
 inline constexpr MessageDef kDriveControlDef = {
-    "DriveControl", kIdDriveControl, 8, false, "FCC", "FIRMWARE", 10000, 0x0F21, 2, 50,
+    "DriveControl", kIdDriveControl, 8, false, "ENGINE", "FIRMWARE", 10000, 0x0F21, 2, 50,
     kDriveControlSignals, count_of(kDriveControlSignals)};
 inline constexpr MessageDef kTelemetryFlowDef = {
-    "TelemetryFlow", kIdTelemetryFlow, 8, false, "FIRMWARE", "FCC", 10000, 0, 0, 0,
+    "TelemetryFlow", kIdTelemetryFlow, 8, false, "FIRMWARE", "ENGINE", 10000, 0, 0, 0,
     kTelemetryFlowSignals, count_of(kTelemetryFlowSignals)};
 inline constexpr MessageDef kTelemetryCurrentsDef = {
-    "TelemetryCurrents", kIdTelemetryCurrents, 8, false, "FIRMWARE", "FCC", 10000, 0, 0, 0,
+    "TelemetryCurrents", kIdTelemetryCurrents, 8, false, "FIRMWARE", "ENGINE", 10000, 0, 0, 0,
     kTelemetryCurrentsSignals, count_of(kTelemetryCurrentsSignals)};
 inline constexpr MessageDef kTelemetryStatusDef = {
-    "TelemetryStatus", kIdTelemetryStatus, 8, false, "FIRMWARE", "FCC", 10000, 0, 0, 0,
+    "TelemetryStatus", kIdTelemetryStatus, 8, false, "FIRMWARE", "ENGINE", 10000, 0, 0, 0,
     kTelemetryStatusSignals, count_of(kTelemetryStatusSignals)};
 
 inline constexpr const MessageDef* kAllMessages[] = {&kPwmCommandDef,        &kSensorFrameDef,

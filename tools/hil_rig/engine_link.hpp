@@ -1,7 +1,7 @@
 #pragma once
-// The engine controller's (FCC's) side of the command link: the demanded flow
+// The engine controller's side of the command link: the demanded flow
 // as the FuelCommand frame carries it (0.001 L/min steps), and back as the
-// firmware sees it. fuelpump-fadec sends exactly this, and fuelpump-sim
+// firmware sees it. fuelpump-engine sends exactly this, and fuelpump-sim
 // passes its commands through the same rounding, so a lockstep HIL run and
 // the in-process simulation see the same bits.
 #include "fuelpump/hal/can_frame.hpp"

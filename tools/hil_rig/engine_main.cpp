@@ -1,9 +1,9 @@
-// fuelpump-fadec: plays the engine controller (FCC) on the HIL bus: the fuel
+// fuelpump-engine: plays the engine controller on the HIL bus: the fuel
 // schedule of a scenario with its preview, the controller selection and the
 // enable, and it listens to the telemetry.
 //
-//   fuelpump-fadec --bus BUS (--case ID | --scenario FILE) [--controller pi|smc|pasmc]
-//                  [--preview-ms X] [--mode lockstep|realtime] [--duration-s S]
+//   fuelpump-engine --bus BUS (--case ID | --scenario FILE) [--controller pi|smc|pasmc]
+//                   [--preview-ms X] [--mode lockstep|realtime] [--duration-s S]
 //
 // Lockstep: driven by the plant's SensorFrames (simulated time). On frame 0 it
 // sends DriveControl (enable, controller, lockstep) and the first FuelCommand;
@@ -24,7 +24,7 @@
 #include <ctime>
 #include <string>
 
-#include "fcc_link.hpp"
+#include "engine_link.hpp"
 #include "fuelpump/cli/cli.hpp"
 #include "fuelpump/hal/bus_factory.hpp"
 #include "fuelpump/protocol/codec.hpp"
@@ -56,7 +56,7 @@ int main(int argc, char** argv) {
   std::string bus_spec, case_id, scenario_file, controller = "pasmc", mode = "lockstep";
   double preview_ms = 2.0;
   double duration_s = -1.0;  // default: the scenario's
-  CLI::App app{"The engine controller (FCC) on the HIL bus: fuel schedule, controller, enable", "fuelpump-fadec"};
+  CLI::App app{"The engine controller on the HIL bus: fuel schedule, controller, enable", "fuelpump-engine"};
   app.add_option("--bus", bus_spec, "bus: socketcan:IFACE or udp:HOST:PORT:PEER[,PEER]")->required();
   auto* case_opt = app.add_option("--case", case_id, "paper case (1, 2.1, 2.2, 3)");
   auto* scen_opt = app.add_option("--scenario", scenario_file, "scenario file (TOML)")->excludes(case_opt);
@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   if (const int rc = fuelpump::cli::parse(app, argc, argv); rc >= 0) return rc;
   if (case_id.empty() == scenario_file.empty()) {
-    std::fprintf(stderr, "fuelpump-fadec: give exactly one of --case and --scenario\n");
+    std::fprintf(stderr, "fuelpump-engine: give exactly one of --case and --scenario\n");
     return 2;
   }
   pr::Controller ctrl{};
@@ -83,7 +83,7 @@ int main(int argc, char** argv) {
   try {
     sc = rig::load_scenario(case_id.empty() ? scenario_file : rig::scenario_path_for_case(case_id));
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "fuelpump-fadec: %s\n", e.what());
+    std::fprintf(stderr, "fuelpump-engine: %s\n", e.what());
     return 2;
   }
   // The firmware's preview window is the default design's (2 ms); the horizon
@@ -94,7 +94,7 @@ int main(int argc, char** argv) {
   opt.rx_ids = {pr::kIdSensorFrame, pr::kIdTelemetryFlow, pr::kIdTelemetryCurrents, pr::kIdTelemetryStatus};
   fh::BusOpenResult opened = fh::make_bus(bus_spec, opt);
   if (!opened) {
-    std::fprintf(stderr, "fuelpump-fadec: %s\n", opened.error.c_str());
+    std::fprintf(stderr, "fuelpump-engine: %s\n", opened.error.c_str());
     return 1;
   }
   fh::Bus& bus = *opened.bus;
@@ -110,7 +110,7 @@ int main(int argc, char** argv) {
     fh::CanFrame f{};
     if (!fuelpump::hil::encode_fuel_command(flow_m3_s, horizon_s, fuel_counter, f)) {
       std::fprintf(stderr,
-                   "fuelpump-fadec: the demand at t = %.6f s (horizon %.1f ms) is %.3f L/min, outside the "
+                   "fuelpump-engine: the demand at t = %.6f s (horizon %.1f ms) is %.3f L/min, outside the "
                    "FuelCommand's range %g-%g L/min: stopping rather than sending a clamped command\n",
                    t_s, horizon_s * 1e3, flow_m3_s / fuelpump::app::kM3sPerLpm, fuelpump::hil::flow_min_lpm(),
                    fuelpump::hil::flow_max_lpm());
@@ -129,7 +129,7 @@ int main(int argc, char** argv) {
     c.lockstep = lockstep;
     fh::CanFrame f{};
     if (!pr::encode(c, control_counter, f)) {
-      std::fprintf(stderr, "fuelpump-fadec: DriveControl does not encode\n");
+      std::fprintf(stderr, "fuelpump-engine: DriveControl does not encode\n");
       unsendable = true;
       g_stop = 1;
       return;
@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
         // the plant's own time of sample k (t = k / f_pwm), not the rounded ns stamp
         const double t_s = static_cast<double>(k) / kPwmFrequency_Hz;
         if (k == 0U) {
-          if (started) std::fprintf(stderr, "fuelpump-fadec: the plant started again\n");
+          if (started) std::fprintf(stderr, "fuelpump-engine: the plant started again\n");
           started = true;
           send_control(true);
           send_fuel(t_s);
@@ -203,9 +203,9 @@ int main(int argc, char** argv) {
       }
     }
   }
-  std::fprintf(stderr, "fuelpump-fadec: %s, %llu FuelCommands sent, %llu telemetry frames, %llu with faults\n",
+  std::fprintf(stderr, "fuelpump-engine: %s, %llu FuelCommands sent, %llu telemetry frames, %llu with faults\n",
                mode.c_str(), static_cast<unsigned long long>(sent_fuel), static_cast<unsigned long long>(telemetry),
                static_cast<unsigned long long>(faults_seen));
-  std::fprintf(stderr, "fuelpump-fadec: %s\n", fh::bus_stats_line(bus).c_str());  // dropped datagrams, per reason
+  std::fprintf(stderr, "fuelpump-engine: %s\n", fh::bus_stats_line(bus).c_str());  // dropped datagrams, per reason
   return unsendable ? kExitBadSchedule : 0;
 }
