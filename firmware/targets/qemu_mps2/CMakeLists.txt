@@ -76,7 +76,7 @@ fuelpump_pil_kernel(libm_canary EXCLUDE_FROM_ALL
 # add hal/); the link bans heap, exceptions and libm as for the PIL images.
 add_executable(fuelpump_fil_m4f
   fil_main.cpp
-  fil_vectors.c
+  mps2_an386_vectors.c
   mps2_uart.cpp
   mps2_board.cpp
   mps2_semihosting.cpp

@@ -164,6 +164,6 @@ void on_packet(const std::uint8_t* p, std::size_t n) {
 }  // namespace fuelpump::targets::qemu_mps2
 
 extern "C" void SysTick_Handler() { fuelpump::targets::qemu_mps2::g_ms = fuelpump::targets::qemu_mps2::g_ms + 1u; }
-extern "C" void fil_uart0_rx_handler() { fuelpump::targets::qemu_mps2::g_uart.on_rx_interrupt(); }
+extern "C" void mps2_uart0_rx_handler() { fuelpump::targets::qemu_mps2::g_uart.on_rx_interrupt(); }
 
 int main() { fuelpump::targets::qemu_mps2::run(); }

@@ -1,12 +1,17 @@
 /* Vector table of QEMU's mps2-an386: the 16 Cortex-M4 system vectors and the 32 external
- * interrupts QEMU wires for this board. Only SysTick is used (instruction counter);
- * anything else ends the run through Default_Handler with status 64 + exception number. */
+ * interrupts QEMU wires for this board, for every image of the board. SysTick: the PIL
+ * runner's instruction counter, the FIL image's 1 ms clock. IRQ 0 (UART0 RX): the FIL
+ * image's serial link (fil_main.cpp defines the handler; elsewhere the weak one below).
+ * Anything else ends the run through Default_Handler with status 64 + exception number. */
 #include <stdint.h>
 
 #include "fuelpump/targets/cortex_m4_runtime.h"
 
 extern uint32_t __stack_top;
 void SysTick_Handler(void);
+
+/* UART0 RX: an image that does not use it takes it as any other unexpected interrupt. */
+__attribute__((weak)) void mps2_uart0_rx_handler(void) { Default_Handler(); }
 
 typedef void (*Vector)(void);
 
@@ -29,5 +34,8 @@ const Vector g_mps2_an386_vectors[kSystemVectors + kExternalInterrupts] = {
     [12] = Default_Handler, /* DebugMonitor */
     [14] = Default_Handler, /* PendSV */
     [15] = SysTick_Handler,
-    [16] = DEFAULT_X8, DEFAULT_X8, DEFAULT_X8, DEFAULT_X8, /* IRQ 0..31 */
+    [16] = mps2_uart0_rx_handler, /* IRQ 0: UART0 RX */
+    [17] = Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler, Default_Handler,
+    Default_Handler, /* IRQ 1..7 */
+    [24] = DEFAULT_X8, DEFAULT_X8, DEFAULT_X8, /* IRQ 8..31 */
 };
