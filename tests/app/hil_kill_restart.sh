@@ -18,7 +18,7 @@ sleep 0.3
 plant=$!
 sleep 0.25
 kill -KILL "$plant"; wait "$plant" 2>/dev/null
-sleep 1.5   # the firmware's lockstep I/O timeout is 1 s of wall clock
+sleep 1.5   # the new plant (counter back at 0) restarts the firmware before its 5 s lockstep I/O timeout
 fail=0
 "$bin/fuelpump-plant" --bus "udp:127.0.0.1:$p:$((p+1)),$((p+2))" --case 3 --mode lockstep 2>"$out/plant2.log" \
   || { echo "FAILED: the new emulator's run did not complete"; fail=1; }

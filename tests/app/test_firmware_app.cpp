@@ -327,6 +327,10 @@ TEST_F(Gate, DutiesOutsideZeroOneAreRefused) {
 
 // ---- one time base for stamping and judging ------------------------------------------
 
+namespace {
+const std::uint64_t kBeyondGrace_us = fa::HilLinkConfig{}.lockstep_grace_us + 1000U;
+}  // namespace
+
 TEST_F(App, LockstepStartedFromTheWallClockStillTimesOut) {
   // The DriveControl that starts lockstep arrives with the wall clock at the
   // uptime (here 5000 s); then no command comes: the 50 ms E2E timeout must
@@ -338,7 +342,7 @@ TEST_F(App, LockstepStartedFromTheWallClockStillTimesOut) {
   std::uint32_t k = 0;
   for (; k < 2000 && app.app().state() != pr::DriveState::kSafeStop; ++k) {
     if (!app.on_frame(sensor(k), wall, out)) {
-      wall += 300'000;  // held for its FuelCommand: beyond the lockstep grace
+      wall += kBeyondGrace_us;  // held for its FuelCommand: beyond the lockstep grace
       app.poll(wall, out);
     }
   }
@@ -357,7 +361,7 @@ TEST_F(App, RealTimeToLockstepSwitchKeepsTheTimeout) {
   std::uint32_t k = 1;
   for (; k < 3000 && app.app().state() != pr::DriveState::kSafeStop; ++k) {
     if (!app.on_frame(sensor(k), wall, out)) {
-      wall += 300'000;
+      wall += kBeyondGrace_us;
       app.poll(wall, out);
     }
   }
@@ -424,7 +428,7 @@ TEST_F(App, LockstepEngineControllerKilledIsACommandTimeoutIn50msOfSimulatedTime
   std::uint64_t stop_sim_us = 0;
   for (; k < 5000 && app.app().state() == pr::DriveState::kRunning; ++k) {
     if (!app.on_frame(sensor(k), wall, out)) {
-      wall += 250'000;  // the frame is held: a quarter second of wall clock passes
+      wall += kBeyondGrace_us;  // the frame is held: more than the grace passes on the wall clock
       app.poll(wall, out);
     }
     stop_sim_us = std::uint64_t{k} * 50U;

@@ -33,7 +33,7 @@ socket.socket(socket.AF_INET, socket.SOCK_DGRAM).sendto(g + bytes(72 - len(g)), 
 sleep 5
 kill -KILL "$engine"; wait "$engine" 2>/dev/null
 killed_ns=$(date +%s%N)
-# 200 ms of wall clock before the node stops waiting for it, then 50 ms of simulated time (1000 steps)
+# 1 s of wall clock before the node stops waiting for it, then 50 ms of simulated time (1000 steps)
 sleep 14
 "$bin/fuelpump-engine" --bus "udp:127.0.0.1:$((p+2)):$((p+1))" --case 3 --mode lockstep 2>"$out/engine2.log" &
 engine=$!

@@ -8,7 +8,8 @@
 //     never applied twice, a plant that starts again (counter back to 0)
 //     restarts the application from standby;
 //   - the I/O watchdog: only a valid, new SensorFrame refreshes it; silence for
-//     io_timeout_us (wall clock; 50x that in lockstep) is a lost sample stream;
+//     io_timeout_us (wall clock; lockstep_io_timeout_us in lockstep) is a lost
+//     sample stream;
 //   - lockstep (DriveControl.lockstep): the plant owns time. A SensorFrame is
 //     held, not answered, until the FuelCommand that the engine controller
 //     sends for it has arrived (one at the start, then one per slow-loop
@@ -29,8 +30,15 @@
 namespace fuelpump::app {
 
 struct HilLinkConfig {
-  std::uint64_t io_timeout_us = 20000;       // SensorFrame silence before a safe stop (wall clock)
-  std::uint64_t lockstep_grace_us = 200000;  // wall clock a held frame waits for the engine controller
+  std::uint64_t io_timeout_us = 20000;  // SensorFrame silence before a safe stop (wall clock, real time)
+  // Lockstep: the plant waits for us, so silence means the plant is gone; wall clock.
+  std::uint64_t lockstep_io_timeout_us = 5000000;
+  // Wall clock a held lockstep frame waits for the engine controller: long enough that
+  // a busy host's scheduling stall (seconds are rare, hundreds of ms are not, and the
+  // emulated MCU's clock follows the host's) does not break a run's determinism,
+  // shorter than the lockstep I/O timeout, so a silent engine controller is a command
+  // timeout, not a lost plant.
+  std::uint64_t lockstep_grace_us = 1000000;
 };
 
 struct HilLinkCounters {
@@ -82,8 +90,8 @@ class HilIoLink {
   bool poll(std::uint64_t now_us, Outbox& out) {
     advance_wall(now_us);
     if (app_.state() != pr::DriveState::kRunning) return false;
-    const std::uint64_t io_timeout_us = lockstep() ? cfg_.io_timeout_us * 50U : cfg_.io_timeout_us;
-    if (now_us - last_io_us_ > io_timeout_us) {  // lockstep: the plant is gone (1 s wall clock by default)
+    const std::uint64_t io_timeout_us = lockstep() ? cfg_.lockstep_io_timeout_us : cfg_.io_timeout_us;
+    if (now_us - last_io_us_ > io_timeout_us) {  // lockstep: the plant is gone
       if (app_.sample_stream_lost(out) && !lockstep()) send_pwm_off(out);
       return false;
     }
