@@ -24,24 +24,48 @@ target_link_libraries(fault_open_phase_trace PRIVATE fuelpump_closed_loop fuelpu
 add_executable(hil_fault_check hil_fault_check.cpp)
 target_include_directories(hil_fault_check PRIVATE ${PROJECT_SOURCE_DIR}/tools/sim)
 target_link_libraries(hil_fault_check PRIVATE fuelpump_closed_loop fuelpump_app fuelpump_hal_linux fuelpump_cli fuelpump_warnings)
-set(fault_port 15260)
-#     name                  scenario                                          bit     reaction recovery max_detect_ms (README)
+set(fault_port 16200)  # 16 rows: 16200-16350 (the ports 15320-15410 below are taken)
+set(sc ${PROJECT_SOURCE_DIR}/tools/scenarios)
+set(tc ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
+# One row per fault of the README table that a scenario can inject (the table's
+# detection time as the limit; arith: the firmware core's, fuelpump-sim's alike).
+# Rows with a 8th field: the HIL run's mean flow error over the scenario's window
+# at most that (open phase: from 50 ms after the fault, issue 11's <= 1 %).
+#     name                  scenario                              bit    reaction recovery max_detect_ms arith [max_err_pct]
 foreach(row
-    "current_offset;${PROJECT_SOURCE_DIR}/tools/scenarios/faults_current_offset.toml;0x800;stop;latched;0.45"
-    "open_phase;${PROJECT_SOURCE_DIR}/tools/scenarios/faults_open_phase.toml;0x4000;carry_on;none;3.95"
-    "flowmeter_stuck;${PROJECT_SOURCE_DIR}/tools/scenarios/faults_flowmeter_stuck.toml;0x2000;carry_on;none;10.45"
-    "bus_normal_under;${PROJECT_SOURCE_DIR}/tools/scenarios/faults_bus_normal_under.toml;0x8000;carry_on;none;0.5"
-    "bus_dropout;${CMAKE_CURRENT_SOURCE_DIR}/scenarios/faults_bus_dropout.toml;0x8;stop;self;0.05")
+    "overcurrent;${tc}/faults_overcurrent.toml;0x4;stop;latched;0.05;float"
+    "current_offset;${sc}/faults_current_offset.toml;0x800;stop;latched;0.45;float"
+    "current_stuck;${tc}/faults_current_stuck.toml;0x800;stop;latched;2.05;float"
+    "bus_dropout;${tc}/faults_bus_dropout.toml;0x8;stop;self;0.05;float"
+    "bus_over;${tc}/faults_bus_over.toml;0x10;stop;self;0.05;float"
+    "bus_normal_under;${sc}/faults_bus_normal_under.toml;0x8000;carry_on;none;0.5;float"
+    "bus_normal_over;${tc}/faults_bus_normal_over.toml;0x8000;carry_on;none;0.5;float"
+    "bus_abnormal_under;${tc}/faults_bus_abnormal_under.toml;0x8000;carry_on;none;0.5;float"
+    "bus_abnormal_over;${tc}/faults_bus_abnormal_over.toml;0x8000;carry_on;none;0.5;float"
+    "angle_frozen;${tc}/faults_angle_frozen.toml;0x1000;stop;latched;1.45;float"
+    "angle_noise;${tc}/faults_angle_noise.toml;0x1000;stop;latched;0.20;float"
+    "flowmeter_stuck;${sc}/faults_flowmeter_stuck.toml;0x2000;carry_on;none;10.45;float"
+    "flowmeter_bias;${tc}/faults_flowmeter_bias.toml;0x2000;carry_on;none;22.95;float"
+    "flowmeter_range;${tc}/faults_flowmeter_range.toml;0x2000;carry_on;none;0.45;float"
+    "open_phase;${sc}/faults_open_phase.toml;0x4000;carry_on;none;3.95;float;1.0"
+    "open_phase_fixed;${sc}/faults_open_phase.toml;0x4000;carry_on;none;3.95;fixed;1.0")
   list(GET row 0 name)
   list(GET row 1 scenario)
   list(GET row 2 bit)
   list(GET row 3 reaction)
   list(GET row 4 recovery)
   list(GET row 5 max_ms)
+  list(GET row 6 arith)
+  set(extra "")
+  list(LENGTH row fields)
+  if(fields GREATER 7)
+    list(GET row 7 max_err)
+    set(extra --max-mean-err-pct ${max_err})
+  endif()
   add_test(NAME faults.hil_lockstep_${name}
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_fault_lockstep.sh ${PROJECT_SOURCE_DIR}/tools/hil
             $<TARGET_FILE_DIR:fuelpump-sim> $<TARGET_FILE:hil_fault_check> ${CMAKE_CURRENT_BINARY_DIR}/hil_${name}
-            ${fault_port} ${scenario} ${bit} ${reaction} ${recovery} ${max_ms})
+            ${fault_port} ${scenario} ${bit} ${reaction} ${recovery} ${max_ms} --arith ${arith} ${extra})
   set_tests_properties(faults.hil_lockstep_${name} PROPERTIES LABELS "faults;hil" TIMEOUT 120 RESOURCE_LOCK hil_udp_ports)
   math(EXPR fault_port "${fault_port} + 10")
 endforeach()
@@ -76,7 +100,7 @@ if(TARGET fuelpump_pil_target)
   add_test(NAME faults.fil_lockstep_current_offset
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_fault_lockstep.sh ${PROJECT_SOURCE_DIR}/tools/fil-run
             $<TARGET_FILE_DIR:fuelpump-sim> $<TARGET_FILE:hil_fault_check> ${CMAKE_CURRENT_BINARY_DIR}/fil_current_offset
-            15400 ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/faults_current_offset_short.toml 0x800 stop latched 0.45 ${fil_elf})
+            15400 ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/faults_current_offset_short.toml 0x800 stop latched 0.45 --elf ${fil_elf})
   set_tests_properties(faults.fil_lockstep_current_offset PROPERTIES LABELS "faults;fil" TIMEOUT 200
     FIXTURES_REQUIRED pil.build RESOURCE_LOCK fil_qemu)
   # The emulated MCU's watchdog: the test-only image hangs on SensorFrame 400

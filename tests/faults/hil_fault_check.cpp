@@ -21,7 +21,7 @@
 // restart is checked to happen over the bus, and both restart times are printed.
 // Exit 0 when all hold, 1 with the first difference, 2 on a bad input.
 //   hil_fault_check --scenario F --bus-log FILE --bit HEX --reaction stop|carry_on
-//                   --recovery latched|self|none --max-detect-ms X
+//                   --recovery latched|self|none --max-detect-ms X [--arith float|fixed]
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
@@ -48,9 +48,10 @@ struct InProcess {
   std::int64_t detected = -1;     // first period whose fault flags carry the bit
 };
 
-InProcess run_in_process(const fs::Scenario& sc, std::uint32_t bit) {
+InProcess run_in_process(const fs::Scenario& sc, std::uint32_t bit, fuelpump::app::Arith arith) {
   InProcess ip;
   fs::RunOptions opt;
+  opt.arith = arith;
   opt.keep_rows = false;
   opt.on_period = [&](const fuelpump::app::FirmwareApp& fw, const fuelpump::plant::Plant&) {
     if (ip.detected < 0 && (fw.fault_flags() & bit) != 0U) ip.detected = static_cast<std::int64_t>(ip.enabled.size());
@@ -132,6 +133,9 @@ int main(int argc, char** argv) {
   app.add_option("--recovery", recovery, "latched, self or none")->required()->check(CLI::IsMember({"latched", "self", "none"}));
   app.add_option("--max-detect-ms", max_detect_ms, "the fault table's detection time")->required()->check(
       fuelpump::cli::finite_range(0.0, 1000.0));
+  std::string arith = "float";
+  app.add_option("--arith", arith, "the firmware core's arithmetic of the HIL run: float (default) or fixed")
+      ->check(CLI::IsMember({"float", "fixed"}));
   bool realtime = false;
   app.add_flag("--realtime", realtime,
                "a real-time run: no period-by-period comparison (the firmware may skip frames); on the bus alone: "
@@ -207,7 +211,8 @@ int main(int argc, char** argv) {
                 failures == 0 ? "raised, reacted and held as the fault table says" : "FAILED");
     return failures == 0 ? 0 : 1;
   }
-  const InProcess ip = run_in_process(sc, bit);
+  const InProcess ip =
+      run_in_process(sc, bit, arith == "fixed" ? fuelpump::app::Arith::kFixed : fuelpump::app::Arith::kFloat);
   // every SensorFrame answered once, and as many answers as in-process periods
   if (b.repeated_answers != 0U) fail(std::to_string(b.repeated_answers) + " SensorFrames answered twice");
   if (b.enabled.size() != ip.enabled.size()) {
@@ -281,9 +286,10 @@ int main(int argc, char** argv) {
            "in-process detection at " + std::to_string(ip.detected));
     }
     const double detect_ms = static_cast<double>(ip.detected - fault_frame) * kPwmPeriod_s * 1e3;
-    std::printf("[ figure ] %s: fault at SensorFrame %lld, detected at %lld (%.2f ms, table: <= %.2f ms), "
+    std::printf("[ figure ] %s (%s): fault at SensorFrame %lld, detected at %lld (%.2f ms, table: <= %.2f ms), "
                 "TelemetryFaults 0x%08x on the bus at the step of SensorFrame %lld\n",
-                sc.name.c_str(), static_cast<long long>(fault_frame), static_cast<long long>(ip.detected), detect_ms,
+                sc.name.c_str(), arith.c_str(), static_cast<long long>(fault_frame), static_cast<long long>(ip.detected),
+                detect_ms,
                 max_detect_ms, b.telemetry_word, static_cast<long long>(b.telemetry_at));
     if (ip.detected < fault_frame) fail("detected before the fault was injected");
     if (detect_ms > max_detect_ms + 1e-9) fail("detection slower than the fault table's time");
