@@ -103,6 +103,17 @@ if(TARGET fuelpump_pil_target)
             15400 ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/faults_current_offset_short.toml 0x800 stop latched 0.45 --elf ${fil_elf})
   set_tests_properties(faults.fil_lockstep_current_offset PROPERTIES LABELS "faults;fil" TIMEOUT 200
     FIXTURES_REQUIRED pil.build RESOURCE_LOCK fil_qemu)
+  # Five phases on the emulated MCU in fixed point: phase a1 opens at 0.02 s on the
+  # fixed-point FIL image (fuelpump-fil-m4f-fixed.elf, tools/fil-run --arith fixed):
+  # run.csv and metrics.json bit for bit fuelpump-sim --arith fixed, detection within
+  # the table's 3.95 ms, TelemetryFaults raised, the PWM never off (60 ms run, as above).
+  add_test(NAME faults.fil_lockstep_open_phase_fixed
+    COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_fault_lockstep.sh ${PROJECT_SOURCE_DIR}/tools/fil-run
+            $<TARGET_FILE_DIR:fuelpump-sim> $<TARGET_FILE:hil_fault_check> ${CMAKE_CURRENT_BINARY_DIR}/fil_open_phase_fixed
+            15420 ${CMAKE_CURRENT_SOURCE_DIR}/scenarios/faults_open_phase_short.toml 0x4000 carry_on none 3.95
+            --arith fixed --elf ${CMAKE_BINARY_DIR}/pil-target/fil/fuelpump-fil-m4f-fixed.elf)
+  set_tests_properties(faults.fil_lockstep_open_phase_fixed PROPERTIES LABELS "faults;fil" TIMEOUT 420
+    FIXTURES_REQUIRED pil.build RESOURCE_LOCK fil_qemu)
   # The emulated MCU's watchdog: the test-only image hangs on SensorFrame 400
   # (firmware/targets/qemu_mps2/CMakeLists.txt); NMI -> PWM off -> MCU reset.
   add_test(NAME faults.fil_watchdog_hung_loop
