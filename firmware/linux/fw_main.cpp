@@ -84,6 +84,33 @@ class BusOutbox final : public fuelpump::app::Outbox {
 // Every frame sent and received, streamed to the bus log in time order (recording_bus.hpp).
 using fuelpump::fw::RecordingBus;
 
+// The FuelCommands that came ahead of the slow tick that needs them (lockstep, see
+// the main loop): a fixed ring, oldest first. The engine controller is at most one
+// slow period ahead, so one waits at a time; a full ring refuses (push false) and
+// the frame goes to the application at once.
+class EarlyCommands {
+ public:
+  bool push(const fuelpump::hal::CanFrame& f) {
+    if (size_ == kCapacity) return false;
+    ring_[(head_ + size_) % kCapacity] = f;
+    ++size_;
+    return true;
+  }
+  bool pop(fuelpump::hal::CanFrame& f) {
+    if (size_ == 0) return false;
+    f = ring_[head_];
+    head_ = (head_ + 1) % kCapacity;
+    --size_;
+    return true;
+  }
+
+ private:
+  static constexpr std::size_t kCapacity = 8;
+  fuelpump::hal::CanFrame ring_[kCapacity]{};
+  std::size_t head_ = 0;
+  std::size_t size_ = 0;
+};
+
 // 600 s at 20 kHz (the scenario format's longest run) and the 1000 spare steps tools/hil adds.
 constexpr std::size_t kMaxSteps = 12'001'000;
 constexpr int kExitWatchdog = 5;  // the control loop stalled: PWM off sent, process ended
@@ -213,6 +240,25 @@ int main(int argc, char** argv) {
   };
   std::unique_ptr<fuelpump::rt::LoopWatchdog> watchdog;
   if (watchdog_ms > 0) watchdog = std::make_unique<fuelpump::rt::LoopWatchdog>(watchdog_ms, priority, on_stall);
+  // Lockstep: the engine controller sends each slow tick's FuelCommand ahead, in the
+  // period after the previous tick (fuelpump-engine), so it is not on the round trip
+  // of the tick's period. A FuelCommand that comes while the drive runs in lockstep
+  // and no SensorFrame is held for it waits here, in arrival order, and goes to the
+  // application right after the next SensorFrame that the link holds for its command:
+  // the moment, and so the simulated-time stamp, at which it came before it was sent
+  // ahead. Every result and every E2E timeout is as it was. Anything else (real time,
+  // a stopped drive, a held frame) goes at once, and whatever waits when that changes.
+  EarlyCommands early;
+  std::uint64_t early_released = 0;  // held SensorFrames whose FuelCommand had come ahead
+  bool holding = false;  // the last SensorFrame is held for its command (not stepped yet)
+  auto deliver = [&](const fh::CanFrame& f) {
+    if (app.on_frame(f, monotonic_us(), outbox)) holding = false;  // answers are logged by outbox.on_pwm
+  };
+  auto may_wait = [&] { return app.lockstep() && app.app().state() == fuelpump::protocol::DriveState::kRunning; };
+  auto flush_early = [&] {
+    fh::CanFrame f{};
+    while (early.pop(f)) deliver(f);
+  };
   fh::CanFrame frames[32];
   while (g_stop == 0) {
     if (watchdog) watchdog->kick();
@@ -230,11 +276,25 @@ int main(int argc, char** argv) {
             for (;;) std::this_thread::sleep_for(std::chrono::milliseconds(1));  // tests only: the loop hangs
           }
         }
+        const std::uint64_t held_before = app.counters().held_for_command;
+        deliver(frames[i]);
+        holding = app.counters().held_for_command != held_before;
+        fh::CanFrame f{};
+        while (holding && early.pop(f)) {  // the command this frame waits for, if it came early
+          ++early_released;
+          deliver(f);
+        }
+      } else if (frames[i].id == fuelpump::protocol::kIdFuelCommand && !holding && may_wait() && early.push(frames[i])) {
+        // kept for the SensorFrame of its tick (a full queue delivers at once, above never)
+      } else {
+        deliver(frames[i]);
       }
-      (void)app.on_frame(frames[i], monotonic_us(), outbox);  // answers are logged by outbox.on_pwm
+      if (!may_wait()) flush_early();
     }
-    (void)app.poll(monotonic_us(), outbox);  // a held lockstep frame released, or a timeout's PWM off
+    if (app.poll(monotonic_us(), outbox)) holding = false;  // a held lockstep frame released, or a timeout's PWM off
+    if (!may_wait()) flush_early();
   }
+  flush_early();  // none is left unseen: the E2E counters below count every FuelCommand received
   watchdog.reset();  // the loop is over: writing the logs may take longer than the limit
 
   const fa::AppCounters& c = app.app().counters();
@@ -262,6 +322,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "fuelpump-fw: lockstep: %llu sensor frames held for their command, %llu waits abandoned\n",
                  static_cast<unsigned long long>(io.held_for_command),
                  static_cast<unsigned long long>(io.command_wait_abandoned));
+    std::fprintf(stderr, "fuelpump-fw: lockstep: %llu of the held frames found their FuelCommand come ahead\n",
+                 static_cast<unsigned long long>(early_released));
   }
   // What else arrived on the bus (e.g. random datagrams on a UDP port), even when
   // quiet if anything was dropped.

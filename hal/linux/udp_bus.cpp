@@ -30,17 +30,39 @@ std::uint32_t byte_swapped(std::uint32_t v) {
   return ((v & 0xFFU) << 24U) | ((v & 0xFF00U) << 8U) | ((v >> 8U) & 0xFF00U) | (v >> 24U);
 }
 
-std::vector<sock_filter> id_filter_program(const std::vector<std::uint32_t>& ids) {
+// With a subsample (BusOptions::subsample_*): a frame of that identifier passes only
+// when its counter (data bytes 0..3, little-endian, assembled byte by byte: BPF loads
+// words big-endian) modulo the modulus is below subsample_first. Jump offsets count
+// from the next instruction.
+std::vector<sock_filter> id_filter_program(const std::vector<std::uint32_t>& ids, const BusOptions& opt) {
   constexpr std::uint32_t kUdpHeader = 8;
-  const auto n = static_cast<std::uint8_t>(ids.size());
+  constexpr std::uint32_t kData = kUdpHeader + 8;  // the frame's data in the datagram (to_datagram)
+  const bool gate = opt.subsample_modulus != 0U;
+  constexpr std::size_t kGateLength = 16;  // the id test and the 15 instructions of the counter test
+  const std::size_t ids_at = 3 + (gate ? kGateLength : 0);
+  const std::size_t drop_at = ids_at + ids.size();
+  const std::size_t accept_at = drop_at + 1;
   std::vector<sock_filter> prog;
+  auto to = [&prog](std::size_t target) { return static_cast<std::uint8_t>(target - (prog.size() + 1)); };
   prog.push_back(BPF_STMT(BPF_LD | BPF_W | BPF_LEN, 0));
-  // length != header + one frame: jump to "accept" (after the n id tests and the drop)
-  prog.push_back(BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, kUdpHeader + kUdpDatagramSize, 0, static_cast<std::uint8_t>(n + 2)));
+  // length != header + one frame: accept (user space drops and counts it)
+  prog.push_back(BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, kUdpHeader + kUdpDatagramSize, 0, to(accept_at)));
   prog.push_back(BPF_STMT(BPF_LD | BPF_W | BPF_ABS, kUdpHeader));
-  for (std::uint8_t i = 0; i < n; ++i) {
-    // equal: jump over the remaining tests and the drop to "accept"
-    prog.push_back(BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, byte_swapped(ids[i]), static_cast<std::uint8_t>(n - i), 0));
+  if (gate) {
+    prog.push_back(BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, byte_swapped(opt.subsample_id), 0, to(ids_at)));
+    for (std::uint32_t b = 3;; --b) {  // A = d[3] << 24 | d[2] << 16 | d[1] << 8 | d[0]
+      prog.push_back(BPF_STMT(BPF_LD | BPF_B | BPF_ABS, kData + b));
+      if (b != 3U) prog.push_back(BPF_STMT(BPF_ALU | BPF_OR | BPF_X, 0));
+      if (b == 0U) break;
+      prog.push_back(BPF_STMT(BPF_ALU | BPF_LSH | BPF_K, 8));
+      prog.push_back(BPF_STMT(BPF_MISC | BPF_TAX, 0));
+    }
+    prog.push_back(BPF_STMT(BPF_ALU | BPF_MOD | BPF_K, opt.subsample_modulus));
+    // at or above: drop; below: accept (the id is in ids, checked at open)
+    prog.push_back(BPF_JUMP(BPF_JMP | BPF_JGE | BPF_K, opt.subsample_first, to(drop_at), to(accept_at)));
+  }
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    prog.push_back(BPF_JUMP(BPF_JMP | BPF_JEQ | BPF_K, byte_swapped(ids[i]), to(accept_at), 0));
   }
   prog.push_back(BPF_STMT(BPF_RET | BPF_K, 0));       // drop
   prog.push_back(BPF_STMT(BPF_RET | BPF_K, 0xFFFFU));  // accept, whole datagram
@@ -132,7 +154,13 @@ std::unique_ptr<UdpBus> UdpBus::open(const UdpEndpoint& ep, const BusOptions& op
       ::close(fd);
       return nullptr;
     }
-    std::vector<sock_filter> prog = id_filter_program(opt.rx_ids);
+    if (opt.subsample_modulus != 0U &&
+        (opt.subsample_first == 0U || std::find(opt.rx_ids.begin(), opt.rx_ids.end(), opt.subsample_id) == opt.rx_ids.end())) {
+      err = where + ": a subsample needs its identifier among the received ones and at least one frame of each modulus";
+      ::close(fd);
+      return nullptr;
+    }
+    std::vector<sock_filter> prog = id_filter_program(opt.rx_ids, opt);
     sock_fprog fprog{static_cast<unsigned short>(prog.size()), prog.data()};
     if (::setsockopt(fd, SOL_SOCKET, SO_ATTACH_FILTER, &fprog, sizeof fprog) != 0) {
       err = detail::errno_message(where + ": setsockopt(SO_ATTACH_FILTER)", errno);

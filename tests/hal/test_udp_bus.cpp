@@ -443,6 +443,67 @@ TEST(UdpBus, ReceiveFilterInTheKernel) {
   EXPECT_EQ(p.b->stats().dropped(fh::RxDropReason::kWrongSize), 1U);
 }
 
+// The kernel subsample (BusOptions::subsample_*): SensorFrames pass only when their
+// FrameCounter % 10 is 0 or 1, whatever the counter's high bytes; the other identifiers
+// in rx_ids pass untouched (PwmCommand numbered the same way), those outside none.
+TEST(UdpBus, KernelSubsampleOfACounter) {
+  fh::BusOptions opt;
+  opt.rx_ids = {fp::kIdSensorFrame, fp::kIdPwmCommand};
+  opt.filter_in_kernel = true;
+  opt.subsample_id = fp::kIdSensorFrame;
+  opt.subsample_modulus = 10;
+  opt.subsample_first = 2;
+  Pair p({}, opt);
+  const std::uint32_t counters[] = {0, 1, 2, 5, 9, 10, 11, 19, 20, 21, 0x01020309U, 0x0102030AU, 0xFFFFFFFFU,
+                                    4294967290U, 4294967291U};
+  std::vector<std::uint32_t> expected;
+  for (const std::uint32_t k : counters) {
+    fp::SensorFrame sf{};
+    sf.frame_counter = k;
+    sf.time_ns = k;
+    CanFrame f;
+    fp::encode(sf, f);
+    ASSERT_TRUE(p.a->send(f));
+    if (k % 10U < 2U) expected.push_back(k);
+  }
+  ASSERT_TRUE(p.a->send(numbered(7)));  // another identifier of rx_ids: not subsampled
+  CanFrame other{};
+  other.id = fp::kIdFuelCommand;  // outside rx_ids
+  other.len = 8;
+  ASSERT_TRUE(p.a->send(other));
+  CanFrame got[32];
+  int n = 0;
+  const int want = static_cast<int>(expected.size()) + 1;
+  for (int tries = 0; tries < 5 && n < want; ++tries) n += p.b->receive(got + n, 32 - n, 100000);
+  ASSERT_EQ(n, want);
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    fp::SensorFrame sf{};
+    ASSERT_EQ(got[i].id, fp::kIdSensorFrame);
+    ASSERT_EQ(fp::decode(got[i], sf), fp::RxStatus::kOk);
+    EXPECT_EQ(sf.frame_counter, expected[i]) << i;
+  }
+  EXPECT_TRUE(fh::same_frame(got[expected.size()], numbered(7)));
+  EXPECT_EQ(p.b->receive(got, 32, 20000), 0) << "a frame outside the filter or the subsample reached user space";
+}
+
+// A subsample of an identifier the bus does not receive, or of none of each modulus, is refused.
+TEST(UdpBus, KernelSubsampleOutsideTheIdentifiersIsRefused) {
+  fh::BusOptions opt;
+  opt.rx_ids = {fp::kIdPwmCommand};
+  opt.filter_in_kernel = true;
+  opt.subsample_id = fp::kIdSensorFrame;
+  opt.subsample_modulus = 10;
+  opt.subsample_first = 2;
+  std::string err;
+  EXPECT_EQ(fh::UdpBus::open(fh::UdpEndpoint{}, opt, &err), nullptr);
+  EXPECT_NE(err.find("subsample"), std::string::npos) << err;
+  opt.rx_ids.push_back(fp::kIdSensorFrame);
+  opt.subsample_first = 0;
+  err.clear();
+  EXPECT_EQ(fh::UdpBus::open(fh::UdpEndpoint{}, opt, &err), nullptr);
+  EXPECT_NE(err.find("subsample"), std::string::npos) << err;
+}
+
 TEST(UdpBus, KernelFilterOfTooManyIdentifiersIsRefused) {
   fh::BusOptions many;
   for (std::uint32_t i = 0; i < 300; ++i) many.rx_ids.push_back(i);

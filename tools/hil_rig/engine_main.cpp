@@ -12,9 +12,12 @@
 //
 // Lockstep: driven by the plant's SensorFrames (simulated time). On frame 0 it
 // sends DriveControl (enable, controller, lockstep) and the first FuelCommand;
-// on every frame that ends a slow-loop period (k % 10 == 9) the FuelCommand
-// for t_k + l_y; DriveControl again every 200 frames (10 ms). It ends after the
-// SensorFrame of --duration-s (default the scenario's), or on SIGTERM.
+// the FuelCommand for t_k + l_y of each frame that ends a slow-loop period
+// (k % 10 == 9) goes out ahead, on frame k - 8 (k % 10 == 1), so this process is
+// not on the plant-firmware round trip of that period; DriveControl again every
+// 200 frames (10 ms). It ends after the
+// SensorFrame of --duration-s (default the scenario's; or at the last frame it is
+// sent before that: on UDP the kernel passes it only frames k % 10 = 0 and 1), or on SIGTERM.
 // Real time: the same schedule on the wall clock (FuelCommand every 0.5 ms,
 // DriveControl every 10 ms). The schedule's clock starts at the plant's first
 // SensorFrame (until then it sends the demand of t = 0, so the firmware is
@@ -105,6 +108,15 @@ int main(int argc, char** argv) {
   // The firmware's PwmCommands (one per PWM period, to the plant) reach this port too:
   // filtered in the kernel they never wake this process (UDP; SocketCAN always does).
   opt.filter_in_kernel = true;
+  // Lockstep acts on two SensorFrames of ten (k % 10 = 0: the start and DriveControl
+  // every 200; k % 10 = 1: the next tick's FuelCommand): the UDP kernel filter drops the
+  // other eight before they wake this process, which runs beside the firmware on its
+  // core. Where the transport cannot (SocketCAN), they come and are passed over.
+  if (mode == "lockstep") {
+    opt.subsample_id = pr::kIdSensorFrame;
+    opt.subsample_modulus = kPwmPerSlow;
+    opt.subsample_first = 2;
+  }
   fh::BusOpenResult opened = fh::make_bus(bus_spec, opt);
   if (!opened) {
     std::fprintf(stderr, "fuelpump-engine: %s\n", opened.error.c_str());
@@ -204,8 +216,20 @@ int main(int argc, char** argv) {
         } else if (k % kFramesPerControl == 0U) {
           send_control(true);
         }
-        if (k % kPwmPerSlow == kPwmPerSlow - 1U) send_fuel(t_s);
-        if (k >= frames_total) g_stop = 1;
+        // The FuelCommand of the slow tick at frame 10j-1 (the demand of t_{10j-1} + l_y), sent
+        // on frame 10j-9, the period after the previous tick: the schedule is a function of
+        // simulated time, so it can be sent ahead, and the firmware finds it there when that
+        // tick's SensorFrame comes instead of holding the frame for this process (the drive
+        // reads the command only at its slow tick; fuelpump-fw's lockstep board keeps a
+        // command that came early until then, so every stamp and result is as before).
+        // Frame 0's command is sent above; the first early one goes on frame 1.
+        if (k % kPwmPerSlow == 1U) {
+          const std::uint32_t tick = k + (kPwmPerSlow - 2U);  // the frame whose step runs the slow tick
+          if (tick <= frames_total) send_fuel(static_cast<double>(tick) / kPwmFrequency_Hz);
+        }
+        // the end: the run's last SensorFrame, or the last this process is sent before it
+        // (with the subsample the next one would be k + 9)
+        if (k >= frames_total || (k % kPwmPerSlow == 1U && k + (kPwmPerSlow - 1U) > frames_total)) g_stop = 1;
         if (unsendable) break;
       } else if (frames[i].id == pr::kIdTelemetryStatus) {
         pr::TelemetryStatus st{};

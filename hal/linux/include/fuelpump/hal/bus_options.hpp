@@ -18,6 +18,17 @@ struct BusOptions {
   // few of the frames on a busy bus (the HIL engine controller and the 20 kHz
   // PwmCommands). SocketCAN always filters in the kernel.
   bool filter_in_kernel = false;
+  // UDP with filter_in_kernel, a cost hint only: of the frames of identifier
+  // subsample_id, the kernel passes those whose first four data bytes (a
+  // little-endian frame counter, as SensorFrame's FrameCounter) modulo
+  // subsample_modulus are below subsample_first, and drops the rest before they
+  // wake the process (not counted, as any frame the kernel filter drops). A
+  // transport without such a filter (SocketCAN, UDP without filter_in_kernel)
+  // delivers them all, so a receiver must work either way. Modulus 0: off.
+  // For the HIL engine controller, which acts on 2 SensorFrames of 10 in lockstep.
+  std::uint32_t subsample_id = 0;
+  std::uint32_t subsample_modulus = 0;
+  std::uint32_t subsample_first = 0;
   // SocketCAN: CAN_RAW_RECV_OWN_MSGS (deliver our own frames back to us). Default
   // off, as on a real node. The UDP transport refuses it (it never echoes).
   bool receive_own = false;
