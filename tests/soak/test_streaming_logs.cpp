@@ -5,10 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
 #include <random>
 #include <sstream>
 #include <string>
@@ -259,4 +263,83 @@ TEST(StreamedPlantLog, SameBytesAsWritePlantLogAndOnDiskBeforeTheEnd) {
   EXPECT_EQ(first_difference(slurp(a), slurp(b)), -1);
   fs::remove(a);
   fs::remove(b);
+}
+
+// The rows are formatted with std::to_chars (printf is the cost of a lockstep period):
+// byte for byte what the printf formats of the log's definition write (%.17g per double
+// in plant.csv, %u and %.9g per float in the step log), on random values, the extremes
+// and the non-finite ones.
+namespace {
+
+std::string row_of(const std::function<bool(std::FILE*)>& write) {
+  char* buf = nullptr;
+  std::size_t len = 0;
+  std::FILE* f = open_memstream(&buf, &len);
+  EXPECT_NE(f, nullptr);
+  EXPECT_TRUE(write(f));
+  std::fclose(f);
+  std::string s(buf, len);
+  std::free(buf);
+  return s;
+}
+
+std::vector<double> awkward_doubles() {
+  std::vector<double> v = {0.0, -0.0, 1.0, 0.1, 1e-300, 5e-324, 1.7976931348623157e308, 123456789012345678.0,
+                           std::numeric_limits<double>::quiet_NaN(), -std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::infinity(), 2.5e-5, 1.0 / 3.0};
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> m(-1.0, 1.0);
+  std::uniform_int_distribution<int> e(-40, 40);
+  for (int i = 0; i < 20000; ++i) v.push_back(m(rng) * std::pow(10.0, e(rng)));
+  return v;
+}
+
+}  // namespace
+
+TEST(PlantLogRow, TheBytesOfPrintfPercent17g) {
+  const std::vector<double> v = awkward_doubles();
+  for (std::size_t i = 0; i + 11 <= v.size(); i += 7) {
+    const fuelpump::rig::PlantRecord r{v[i],     v[i + 1], v[i + 2], v[i + 3], v[i + 4], v[i + 5],
+                                       v[i + 6], v[i + 7], v[i + 8], v[i + 9], v[i + 10]};
+    const std::uint64_t k = i * 0x9E3779B97F4A7C15ULL;
+    const std::string got = row_of([&](std::FILE* f) { return fuelpump::rig::write_plant_row(f, k, r); });
+    char want[1024];
+    std::snprintf(want, sizeof want, "%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
+                  static_cast<unsigned long long>(k), r.t_s, r.flowmeter_m3_s, r.flow_m3_s, r.omega_rad_s, r.id_A,
+                  r.iq_A, r.ix_A, r.iy_A, r.Po_Pa, r.TL_Nm, r.Te_Nm);
+    ASSERT_EQ(got, want) << i;
+  }
+}
+
+TEST(StepLogRow, TheBytesOfPrintfPercent9g) {
+  const std::vector<double> v = awkward_doubles();
+  for (std::size_t i = 0; i + 17 <= v.size(); i += 5) {
+    fuelpump::fw::StepRecord r{};
+    const auto f32 = [&](std::size_t j) { return static_cast<float>(v[i + j]); };  // beyond float's range: inf
+    r.sensor_counter = static_cast<std::uint32_t>(i * 2654435761U);
+    r.omega_est_rad_s = f32(0);
+    r.omega_ref_rad_s = f32(1);
+    r.id_ref_A = f32(2);
+    r.ud_V = f32(3);
+    r.uq_V = f32(4);
+    r.u_demand_V = f32(5);
+    r.u_limit_V = f32(6);
+    r.voltage_limited = static_cast<std::uint32_t>(i % 3);
+    r.ym_omega_rad_s = f32(7);
+    r.s2 = f32(8);
+    r.eps2 = f32(9);
+    r.gam2 = f32(10);
+    for (int d = 0; d < 6; ++d) r.duty[d] = f32(11 + static_cast<std::size_t>(d));
+    const std::string got = row_of([&](std::FILE* f) { return fuelpump::fw::write_step_row(f, r); });
+    char want[1024];
+    int n = std::snprintf(want, sizeof want, "%u,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%.9g,%.9g,%.9g,%.9g",
+                          r.sensor_counter, static_cast<double>(r.omega_est_rad_s), static_cast<double>(r.omega_ref_rad_s),
+                          static_cast<double>(r.id_ref_A), static_cast<double>(r.ud_V), static_cast<double>(r.uq_V),
+                          static_cast<double>(r.u_demand_V), static_cast<double>(r.u_limit_V), r.voltage_limited,
+                          static_cast<double>(r.ym_omega_rad_s), static_cast<double>(r.s2),
+                          static_cast<double>(r.eps2), static_cast<double>(r.gam2));
+    for (float d : r.duty) n += std::snprintf(want + n, sizeof want - static_cast<std::size_t>(n), ",%.9g", static_cast<double>(d));
+    std::snprintf(want + n, sizeof want - static_cast<std::size_t>(n), "\n");
+    ASSERT_EQ(got, want) << i;
+  }
 }

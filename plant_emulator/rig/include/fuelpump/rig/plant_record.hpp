@@ -2,7 +2,8 @@
 // The plant's side of a trace row: what the plant emulator knows at one PWM
 // period. One definition for the in-process loop (tools/sim), the plant process
 // of the HIL rig (its plant.csv log) and the HIL report that reads that log.
-// CSV with %.17g, which round-trips a double.
+// CSV with %.17g (written by std::to_chars), which round-trips a double.
+#include <charconv>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -33,11 +34,24 @@ inline PlantRecord plant_record_from(const double* v) {
 // plant.csv: k, then the fields above in order.
 inline constexpr const char* kPlantLogHeader = "k,t_s,flowmeter_m3_s,flow_m3_s,omega_rad_s,id_A,iq_A,ix_A,iy_A,Po_Pa,TL_Nm,Te_Nm";
 
-// One row of plant.csv (with its newline); false on a write error.
+// One row of plant.csv (with its newline); false on a write error. std::to_chars with
+// precision 17 writes the bytes %.17g writes (C++17 [charconv]: as printf would), at a
+// fraction of printf's cost: the row is formatted in the plant's period, on the
+// lockstep round trip.
 inline bool write_plant_row(std::FILE* f, std::uint64_t k, const PlantRecord& r) {
-  return std::fprintf(f, "%llu,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n",
-                      static_cast<unsigned long long>(k), r.t_s, r.flowmeter_m3_s, r.flow_m3_s, r.omega_rad_s, r.id_A,
-                      r.iq_A, r.ix_A, r.iy_A, r.Po_Pa, r.TL_Nm, r.Te_Nm) > 0;
+  char line[24 + kPlantRecordFields * 32];  // a double is at most 24 characters here
+  char* p = line;
+  char* const end = line + sizeof line - 1;  // room for the newline
+  p = std::to_chars(p, end, k).ptr;
+  const double v[kPlantRecordFields] = {r.t_s, r.flowmeter_m3_s, r.flow_m3_s, r.omega_rad_s, r.id_A, r.iq_A,
+                                        r.ix_A, r.iy_A, r.Po_Pa, r.TL_Nm, r.Te_Nm};
+  for (const double x : v) {
+    *p++ = ',';
+    p = std::to_chars(p, end, x, std::chars_format::general, 17).ptr;
+  }
+  *p++ = '\n';
+  const auto n = static_cast<std::size_t>(p - line);
+  return std::fwrite(line, 1, n, f) == n;
 }
 
 inline bool write_plant_log(const std::string& path, const std::vector<PlantRecord>& rows) {
