@@ -26,3 +26,10 @@ add_test(NAME timing.jitter_smoke
     --rtloop $<TARGET_FILE:fuelpump-rtloop>
     --workdir ${CMAKE_CURRENT_BINARY_DIR}/jitter_smoke)
 set_tests_properties(timing.jitter_smoke PROPERTIES LABELS timing TIMEOUT 120)
+
+# fuelpump-pwm-echo (tools/bench-rig's firmware stand-in) answers every SensorFrame of a
+# lockstep plant run, at 20 and 10 kHz. Fixed UDP ports: label hil, the ports' lock.
+add_test(NAME hil.pwm_echo_answers_every_frame
+  COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/pwm_echo.sh $<TARGET_FILE_DIR:fuelpump-plant>
+          ${CMAKE_CURRENT_BINARY_DIR}/pwm_echo)
+set_tests_properties(hil.pwm_echo_answers_every_frame PROPERTIES LABELS hil TIMEOUT 60 RESOURCE_LOCK hil_udp_ports)
