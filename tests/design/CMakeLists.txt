@@ -3,11 +3,13 @@ add_executable(fuelpump_design_tests
   test_linalg.cpp
   test_preview_design.cpp
   test_generated_header.cpp
+  test_generated_fixed_header.cpp
   test_cli.cpp
   test_fixed_gains.cpp)
 target_link_libraries(fuelpump_design_tests PRIVATE fuelpump_design GTest::gtest_main fuelpump_warnings)
 target_compile_definitions(fuelpump_design_tests PRIVATE
   FUELPUMP_GENERATED_HEADER_PATH="${PROJECT_SOURCE_DIR}/firmware/core/generated/fuelpump_preview_gains_default.hpp"
+  FUELPUMP_GENERATED_FIXED_HEADER_PATH="${PROJECT_SOURCE_DIR}/firmware/core/generated/fuelpump_preview_gains_fixed_default.hpp"
   FUELPUMP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(fuelpump_design_tests PROPERTIES LABELS design)
 

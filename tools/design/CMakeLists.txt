@@ -14,11 +14,13 @@ target_link_libraries(fuelpump_design
 add_executable(fuelpump-design src/main.cpp)
 target_link_libraries(fuelpump-design PRIVATE fuelpump_design fuelpump_cli fuelpump_warnings)
 
-# Rewrites the checked-in firmware header from the default design. Runs from the
-# repository root with a relative path, so the command recorded in the header is
-# exactly the one tests/design expects (and no machine path lands in the file).
+# Rewrites the checked-in firmware headers from the default design: the float gains and
+# the fixed-point build's raw integers with their Q formats. Runs from the repository
+# root with relative paths, so the command recorded in each header is exactly the one
+# tests/design expects (and no machine path lands in the files).
 add_custom_target(regenerate-preview-gains
   COMMAND fuelpump-design --header firmware/core/generated/fuelpump_preview_gains_default.hpp
+  COMMAND fuelpump-design --fixed-header firmware/core/generated/fuelpump_preview_gains_fixed_default.hpp
   WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-  COMMENT "Regenerating firmware/core/generated/fuelpump_preview_gains_default.hpp"
+  COMMENT "Regenerating firmware/core/generated/fuelpump_preview_gains{,_fixed}_default.hpp"
   VERBATIM)

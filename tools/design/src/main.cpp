@@ -88,7 +88,7 @@ int main(int argc, char** argv) {
       return kExitDesignFailure;
     }
     std::ofstream out(*opt.fixed_header_path, std::ios::binary | std::ios::trunc);
-    out << fixed_header_text(fixed, opt.spec, result.preview_steps, opt.command_line);
+    out << fixed_header_text(result, fixed, opt.spec, opt.command_line);
     out.close();
     if (!out) {
       std::cerr << "fuelpump-design: cannot write '" << *opt.fixed_header_path << "'\n";

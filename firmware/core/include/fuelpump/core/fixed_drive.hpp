@@ -16,6 +16,7 @@
 //   d.telemetry()          -> const FixedDriveTelemetry&  (fixed values, the
 //                             fields of DriveTelemetry<T>)
 //   d.pasmc_telemetry()    -> FixedPasmcTelemetry
+//   d.pasmc().for_each_preview_gain(f)   (the gains as configured, raw in their formats)
 //   d.counters()           -> const FixedDriveCounters&   (one SatCounter per stage)
 //   d.config()             -> const DriveConfig<float>&   (as configured)
 //   d.preview_steps()
@@ -720,6 +721,28 @@ class FixedPasmc {
     return {ym1_, ym2_, ym3_, last_v1_, last_v2_, s1_, s2_, eps1_, eps2_, gam1_, gam2_};
   }
 
+  // The preview servo's gains as configure() quantised them, each in its own format
+  // (its type's kFracBits): f(matrix, j, row, col, gain) for "Fe" and "Fz" (j = 0) and
+  // the preview gains the step reads, "Fp" j < kMaxPreviewSteps. For tests/design: the
+  // design tool's fixed-point header (firmware/core/generated/) must be these.
+  template <typename Visitor>
+  void for_each_preview_gain(Visitor&& f) const {
+    f("Fe", 0, 0, 0, fe00_);
+    f("Fe", 0, 0, 1, fe01_);
+    f("Fe", 0, 1, 0, fe10_);
+    f("Fe", 0, 1, 1, fe11_);
+    f("Fz", 0, 0, 0, fz00_);
+    f("Fz", 0, 0, 1, fz01_);
+    f("Fz", 0, 0, 2, fz02_);
+    f("Fz", 0, 1, 0, fz10_);
+    f("Fz", 0, 1, 1, fz11_);
+    f("Fz", 0, 1, 2, fz12_);
+    for (std::size_t j = 0; j < kMaxPreviewSteps; ++j) {
+      f("Fp", j, 0, 1, fp01_[j]);
+      f("Fp", j, 1, 1, fp11_[j]);
+    }
+  }
+
  private:
   // The bounds in Q14, the model's acceleration in Q15: compared exactly.
   Jerk accel_bounded_rate(Jerk v2, Fixed<14> lo, Fixed<14> hi, SatCounter& c) const {
@@ -1169,6 +1192,7 @@ class FixedDrive {
 
   const FixedDriveTelemetry& telemetry() const { return tel_; }
   FixedPasmcTelemetry pasmc_telemetry() const { return pasmc_.telemetry(); }
+  const FixedPasmc& pasmc() const { return pasmc_; }  // its configured gains (for_each_preview_gain)
   const FixedDriveCounters& counters() const { return n_; }
   const DriveConfig<float>& config() const { return cfg_; }
   std::size_t preview_steps() const { return ref_.preview_steps(); }

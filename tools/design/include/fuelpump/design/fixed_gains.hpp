@@ -17,9 +17,9 @@
 
 namespace fuelpump::design {
 
-// Fractional bits per gain; kNotUsed for a gain the fixed drive does not read (the
-// zero cross gains of the preview, Fp[j][0][0] and Fp[j][1][0]: see the README's
-// block structure).
+// Fractional bits per gain; kNotUsed for a gain the fixed drive does not read: the
+// preview's id column Fp[j][r][0] (the id reference is not previewed; pasmc.hpp and
+// FixedPasmc read column 1, the speed increments, only).
 inline constexpr int kNotUsed = -1;
 struct FixedGainFormats {
   std::array<std::array<int, 2>, 2> fe;
@@ -41,6 +41,7 @@ struct QuantisedGain {
 };
 
 struct FixedGainsResult {
+  FixedGainFormats formats{};  // those quantise_for_fixed was given
   std::array<std::array<QuantisedGain, 2>, 2> fe;
   std::array<std::array<QuantisedGain, 3>, 2> fz;
   std::vector<std::array<std::array<QuantisedGain, 2>, 2>> fp;  // size M
@@ -64,8 +65,17 @@ std::string fixed_gains_text(const DesignResult& result, const FixedGainsResult&
 // JSON object (no trailing newline) for --json.
 std::string fixed_gains_json(const DesignResult& result, const FixedGainsResult& q);
 // A C++ header of the raw integers and their formats (namespace
-// fuelpump::core::generated, kPreviewGainsFixedDefault).
-std::string fixed_header_text(const FixedGainsResult& q, const DesignSpec& spec, std::size_t preview_steps,
+// fuelpump::core::generated, kPreviewGainsFixedDefault): every gain the fixed drive
+// reads, all kMaxPreviewSteps preview rows (raw 0 beyond M, as configure() gives them),
+// and in its comment the closed-loop eigenvalues with these gains beside the exact ones.
+std::string fixed_header_text(const DesignResult& result, const FixedGainsResult& q, const DesignSpec& spec,
                               const std::string& command_line);
+
+// The checked-in fixed-point header, and the command (from the repository root, as the
+// CMake target regenerate-preview-gains runs it) that writes it.
+inline constexpr char kDefaultFixedHeaderPath[] =
+    "firmware/core/generated/fuelpump_preview_gains_fixed_default.hpp";
+inline constexpr char kDefaultFixedHeaderCommand[] =
+    "fuelpump-design --fixed-header firmware/core/generated/fuelpump_preview_gains_fixed_default.hpp";
 
 }  // namespace fuelpump::design
