@@ -162,8 +162,10 @@ foreach(ctrl IN ITEMS pi smc pasmc)
     OUTPUT_FORMAT "<7fI"
     CPUS m4f m3
     INTEGER_STEP
-    # no HOST_VARIANTS: FixedDrive's gcc/clang -O0/-O2 identity is drive_fixed_*'s; the
-    # boundary around it is shifts and adds (and fixed_float_bits' unit test)
+    # the issue's identity of the fixed build through g++ and clang++ at -O0 and -O2 holds
+    # for the kernel as the application runs it, boundary included, not only for
+    # FixedDrive alone (drive_fixed_*)
+    HOST_VARIANTS
     # split by the slow-loop flag (field 7, bit 2)
     COST_ARGS --outputs <TARGET_OUTPUT> --format "<7fI" --flag-field 7 --slow-bit 2
     M3_COST_ARGS --outputs <TARGET_OUTPUT> --format "<7fI" --flag-field 7 --slow-bit 2 --clock-mhz 120
@@ -252,6 +254,8 @@ foreach(ctrl IN ITEMS pi smc pasmc)
     STEPS 104000
     OUTPUT_FORMAT "<6f4I"
     CPUS m4f m3
+    # the fixed image's whole fast step, also through g++ -O0 and clang++ -O0 / -O2
+    HOST_VARIANTS
     COST_ARGS --outputs <TARGET_OUTPUT> --format "<6f4I" --flag-field 9 --slow-bit 2 --command-bit 1
     M3_COST_ARGS --outputs <TARGET_OUTPUT> --format "<6f4I" --flag-field 9 --slow-bit 2 --command-bit 1
       --clock-mhz 120
@@ -259,3 +263,4 @@ foreach(ctrl IN ITEMS pi smc pasmc)
   target_link_libraries(pil_trace_app_fixed_${ctrl} PRIVATE fuelpump_closed_loop fuelpump_app)
   target_include_directories(pil_trace_app_fixed_${ctrl} PRIVATE ${PROJECT_SOURCE_DIR}/tools/hil_rig)
 endforeach()
+
