@@ -264,3 +264,57 @@ foreach(ctrl IN ITEMS pi smc pasmc)
   target_include_directories(pil_trace_app_fixed_${ctrl} PRIVATE ${PROJECT_SOURCE_DIR}/tools/hil_rig)
 endforeach()
 
+# An open phase mid-run (issue 10/11: the five-phase path on the MCU): the application's
+# drive (ArithDrive) over fuelpump-sim's closed loop of tools/scenarios/pil_trace.toml
+# with phase b1 opened in the plant at 3.0 s; the record carries the phase the fault
+# monitor found open, and the kernel's step puts the drive in five-phase mode as the
+# fault hook does. PASMC. Fixed: integer-only step (INTEGER_STEP), bit-identical on the
+# host (g++, clang++, -O0, -O2), the Cortex-M4F and the Cortex-M3; float on the M4F.
+# The generator fails unless the kernel equals the simulator on every period and the
+# drive ran on five phases.
+set(open_phase_kernel ${PROJECT_SOURCE_DIR}/firmware/targets/pil/open_phase/pil_open_phase_kernel.cpp)
+foreach(arith IN ITEMS fixed float)
+  if(arith STREQUAL "fixed")
+    set(fixed 1)
+    set(cpus m4f m3)
+    set(integer INTEGER_STEP HOST_VARIANTS)
+  else()
+    set(fixed 0)
+    set(cpus m4f)
+    set(integer)
+  endif()
+  fuelpump_add_pil_test(open_phase_${arith}_pasmc
+    KERNEL_SOURCES ${open_phase_kernel}
+    TRACE_GENERATOR open_phase_trace_generator.cpp ${open_phase_kernel}
+    INCLUDE_DIRECTORIES
+      ${PROJECT_SOURCE_DIR}/firmware/targets/pil/open_phase
+      ${PROJECT_SOURCE_DIR}/firmware/app/include
+    COMPILE_DEFINITIONS FUELPUMP_PIL_CONTROLLER=2 FUELPUMP_PIL_ARITH_FIXED=${fixed}
+    LINK_LIBRARIES fuelpump_core
+    STEPS 104000
+    OUTPUT_FORMAT "<7fiI"
+    CPUS ${cpus}
+    ${integer}
+    # split by the slow-loop flag (field 8, bit 2)
+    COST_ARGS --outputs <TARGET_OUTPUT> --format "<7fiI" --flag-field 8 --slow-bit 2
+    M3_COST_ARGS --outputs <TARGET_OUTPUT> --format "<7fiI" --flag-field 8 --slow-bit 2 --clock-mhz 120
+    TIMEOUT 300)
+  target_link_libraries(pil_trace_open_phase_${arith}_pasmc PRIVATE fuelpump_closed_loop fuelpump_app)
+endforeach()
+# The cost of each open-phase run split by the drive's mode (output field 7, the open
+# phase; -1 six phases): a report per CPU, no budget.
+foreach(run IN ITEMS open_phase_fixed_pasmc open_phase_fixed_pasmc/m3 open_phase_float_pasmc)
+  string(REPLACE "/" "." test ${run})
+  set(cpu m4f)
+  if(run MATCHES "/m3$")
+    set(cpu m3)
+  endif()
+  string(REGEX REPLACE "/m3$" "" kernel ${run})
+  if(TARGET pil_trace_${kernel})
+    add_test(NAME pil.${test}.five_phase_cost
+      COMMAND ${FUELPUMP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/five_phase_cost
+        ${CMAKE_CURRENT_BINARY_DIR}/pil_${run}/cost.bin --outputs ${CMAKE_CURRENT_BINARY_DIR}/pil_${run}/target_output.bin
+        --format "<7fiI" --mode-field 7 --flag-field 8 --slow-bit 2 --name ${test} --cpu ${cpu})
+    set_tests_properties(pil.${test}.five_phase_cost PROPERTIES FIXTURES_REQUIRED pil.${test}.target LABELS pil)
+  endif()
+endforeach()
