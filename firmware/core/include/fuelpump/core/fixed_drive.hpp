@@ -471,22 +471,60 @@ struct FixedUqWindow {
 
 inline std::int64_t volt_q50(Volt v) { return std::int64_t{v.raw()} * (std::int64_t{1} << 30); }  // |v| < 2^61
 
-// bound_uq_for_current: uq within the one-step prediction's +-iq_limit. True when it
-// acted; w gets the window for current_safe_command_fixed.
-inline bool bound_uq_fixed(const FixedMotor& m, const FixedFastInputs& in, Ohm weL, Volt& uq, FixedUqWindow& w,
-                           SatCounter& c) {
-  Acc<50> hi = back_emf_q(m, weL, in.id_A, in.iq_A, in.mech.omega_rad_s, c);
-  Acc<50> lo = hi;
-  hi.mac(m.L_over_tf, sub(in.iq_limit_A, in.iq_A, c), c);
-  lo.msub(m.L_over_tf, add(in.iq_limit_A, in.iq_A, c), c);
-  w = FixedUqWindow{lo.raw(), hi.raw()};
+// UqModelError (controller_io.hpp) in integers: the same residual, low-pass, bound
+// and window. Sums in Q50 (volts, exact): with |iq| < 128 A, L/Tf < 32 Ohm, the back
+// EMF below 2^11 V and |uq| < 2^11 V, center and prediction stay below 2^62.6 and
+// the window below 2^62.8; the residual, the one difference that could pass 2^63
+// (opposite extremes two steps running), is held and counted. The estimate is a
+// Volt (Q20): the low-pass as round((r - e) / 4), the residual bounded before it.
+class FixedUqModelError {
+ public:
+  static constexpr int kGainShift = 2;  // UqModelError::kGain = 2^-2
+  void reset() {
+    primed_ = false;
+    error_ = Volt::zero();
+  }
+  FixedUqWindow window(const FixedMotor& m, const FixedFastInputs& in, Ohm weL, SatCounter& c) {
+    Acc<50> k_iq;
+    k_iq.mac(m.L_over_tf, in.iq_A, c);
+    center_q50_ = back_emf_q(m, weL, in.id_A, in.iq_A, in.mech.omega_rad_s, c).raw() - k_iq.raw();
+    if (primed_) {
+      constexpr std::int64_t kMax = std::int64_t{100} << 50;  // UqModelError::kErrorMax_V
+      std::int64_t r = detail::add_held(k_iq.raw(), -predicted_q50_, c);
+      r = r > kMax ? kMax : (r < -kMax ? -kMax : r);
+      const std::int64_t gap = std::int64_t{detail::round_shift_c<30>(r, c)} - error_.raw();  // Q20, |.| < 2^28
+      error_ = Volt::from_raw(error_.raw() + detail::round_shift_c<kGainShift>(gap, c));
+    }
+    Acc<50> half;
+    half.mac(m.L_over_tf, in.iq_limit_A, c);
+    const std::int64_t shift = std::int64_t{error_.raw()} * (std::int64_t{1} << 31);  // 2 e, Q50
+    const std::int64_t n_lo = center_q50_ - half.raw(), n_hi = center_q50_ + half.raw();
+    const std::int64_t s_lo = n_lo - shift, s_hi = n_hi - shift;
+    const std::int64_t lo = s_lo > n_lo ? s_lo : n_lo, hi = s_hi < n_hi ? s_hi : n_hi;
+    return lo <= hi ? FixedUqWindow{lo, hi} : FixedUqWindow{s_lo, s_hi};
+  }
+  void applied(Volt uq) {
+    predicted_q50_ = volt_q50(uq) - center_q50_;
+    primed_ = true;
+  }
+  Volt error_V() const { return error_; }
+
+ private:
+  std::int64_t center_q50_ = 0;
+  std::int64_t predicted_q50_ = 0;
+  Volt error_{};
+  bool primed_ = false;
+};
+
+// bound_uq_for_current: uq within the window. True when it acted.
+inline bool bound_uq_fixed(const FixedUqWindow& w, Volt& uq, SatCounter& c) {
   const std::int64_t u = volt_q50(uq);
-  if (u > hi.raw()) {
-    uq = hi.result<20>(c);
+  if (u > w.hi_q50) {
+    uq = Volt::from_raw(detail::round_shift_c<30>(w.hi_q50, c));
     return true;
   }
-  if (u < lo.raw()) {
-    uq = lo.result<20>(c);
+  if (u < w.lo_q50) {
+    uq = Volt::from_raw(detail::round_shift_c<30>(w.lo_q50, c));
     return true;
   }
   return false;
@@ -618,6 +656,7 @@ class FixedPasmc {
     v1_sum_ = v2_sum_ = 0;
     int1_ = Fixed<34>::zero();
     int2_ = Fixed<28>::zero();
+    uq_error_.reset();
     eps1_ = ApS::zero();
     eps2_ = Jerk::zero();
     gam1_ = gam2_ = Fixed<34>::zero();
@@ -681,9 +720,10 @@ class FixedPasmc {
     const Volt u2 = neg(mul<20>(n2, m.inv_G22, c), c);
 
     Volt uq_bounded = u2;
-    FixedUqWindow uq_window{};
-    const bool current_limited = bound_uq_fixed(m, in, weL, uq_bounded, uq_window, c);
+    const FixedUqWindow uq_window = uq_error_.window(m, in, weL, c);
+    const bool current_limited = bound_uq_fixed(uq_window, uq_bounded, c);
     FixedVoltageCommand cmd = current_safe_command_fixed(u1, uq_bounded, uq_window, in.u_limit_V, c);
+    uq_error_.applied(cmd.uq_V);
     cmd.demand_V = hypot_of(u1, u2, c);
     const bool limited = cmd.limited || current_limited;
     v1 = add(v1, mul<12>(m.G11, sub(cmd.ud_V, u1, c), c), c);
@@ -791,6 +831,7 @@ class FixedPasmc {
   ApS eps1_{};
   Jerk eps2_{};
   Fixed<34> gam1_{}, gam2_{};
+  FixedUqModelError uq_error_{};  // the current bound's measured model error
 };
 
 // ---- SMC ----------------------------------------------------------------------------
@@ -811,7 +852,10 @@ class FixedSmc {
     inv_layer2_ = has_layer2_ ? from_double<38>(1.0 / d(g.layer2_rad_s2), cfg) : Fixed<38>::zero();
     tf_ = from_double<45>(tf, cfg);
   }
-  void reset() { int1_ = Fixed<34>::zero(); }
+  void reset() {
+    int1_ = Fixed<34>::zero();
+    uq_error_.reset();
+  }
 
   FixedVoltageCommand fast_step(const FixedMotor& m, const FixedFastInputs& in, Ohm weL, Amp id_ref, Speed omega_ref,
                                 Accel domega_ref, Jerk ddomega_ref, SatCounter& c) {
@@ -830,9 +874,10 @@ class FixedSmc {
     const Volt ud = mul<20>(sub(v1, fl.F1, c), m.L, c);
     const Volt uq = mul<20>(sub(v2, fl.F2, c), m.inv_G22, c);
     Volt uq_bounded = uq;
-    FixedUqWindow uq_window{};
-    const bool current_limited = bound_uq_fixed(m, in, weL, uq_bounded, uq_window, c);
+    const FixedUqWindow uq_window = uq_error_.window(m, in, weL, c);
+    const bool current_limited = bound_uq_fixed(uq_window, uq_bounded, c);
     FixedVoltageCommand cmd = current_safe_command_fixed(ud, uq_bounded, uq_window, in.u_limit_V, c);
+    uq_error_.applied(cmd.uq_V);
     cmd.demand_V = hypot_of(ud, uq, c);
     if (!cmd.limited && !current_limited) int1_ = add(int1_, mul<34>(tf_, e1, c), c);
     return cmd;
@@ -848,6 +893,7 @@ class FixedSmc {
   Fixed<38> inv_layer2_{};
   Fixed<45> tf_{};
   Fixed<34> int1_{};
+  FixedUqModelError uq_error_{};  // the current bound's measured model error
 };
 
 // ---- cascaded PI ------------------------------------------------------------------

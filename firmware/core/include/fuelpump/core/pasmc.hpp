@@ -91,6 +91,7 @@ class Pasmc {
     int1_ = int2_ = T(0);
     eps_[0] = eps_[1] = gam_[0] = gam_[1] = T(0);
     s_[0] = s_[1] = T(0);
+    uq_error_.reset();
   }
 
   // Slow loop: one step of the preview servo on the reference model.
@@ -143,9 +144,10 @@ class Pasmc {
     const T u2 = -(phi2 + g_.k2 * s_[1] + sw2) / fl.G22;
 
     T uq_bounded = u2;
-    const UqWindow<T> uq_window = uq_window_for_current(m, in, tf_);
+    const UqWindow<T> uq_window = uq_error_.window(m, in, tf_);
     const bool current_limited = bound_uq_for_current(uq_window, uq_bounded);
     VoltageCommand<T> cmd = current_safe_command(u1, uq_bounded, uq_window, in.u_limit_V);
+    uq_error_.applied(cmd.uq_V);
     cmd.demand_V = sqrt_of(u1 * u1 + u2 * u2);
     const bool limited = cmd.limited || current_limited;
     // the v the limited voltage realises on the nominal model
@@ -217,6 +219,7 @@ class Pasmc {
   T int1_{}, int2_{};
   T s_[2]{};
   T eps_[2]{}, gam_[2]{};
+  UqModelError<T> uq_error_{};  // the current bound's measured model error
 };
 
 }  // namespace fuelpump::core

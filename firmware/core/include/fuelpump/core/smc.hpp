@@ -35,7 +35,10 @@ class Smc {
     g_ = g;
     tf_ = fast_period_s;
   }
-  void reset() { int1_ = T(0); }
+  void reset() {
+    int1_ = T(0);
+    uq_error_.reset();
+  }
 
   VoltageCommand<T> fast_step(const FastInputs<T>& in, const SmcReference<T>& r) {
     const FlTerms<T> fl = fl_terms(motor_, in.id_A, in.iq_A, in.mech.omega_rad_s);
@@ -49,9 +52,10 @@ class Smc {
     const T ud = (v1 - fl.F1) / fl.G11;
     const T uq = (v2 - fl.F2) / fl.G22;
     T uq_bounded = uq;
-    const UqWindow<T> uq_window = uq_window_for_current(motor_, in, tf_);
+    const UqWindow<T> uq_window = uq_error_.window(motor_, in, tf_);
     const bool current_limited = bound_uq_for_current(uq_window, uq_bounded);
     VoltageCommand<T> cmd = current_safe_command(ud, uq_bounded, uq_window, in.u_limit_V);
+    uq_error_.applied(cmd.uq_V);
     cmd.demand_V = sqrt_of(ud * ud + uq * uq);
     if (!cmd.limited && !current_limited) int1_ += tf_ * e1;
     s_[0] = s1;
@@ -69,6 +73,7 @@ class Smc {
   T tf_{};
   T int1_{};
   T s_[2]{};
+  UqModelError<T> uq_error_{};  // the current bound's measured model error
 };
 
 }  // namespace fuelpump::core
