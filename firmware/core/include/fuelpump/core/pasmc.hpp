@@ -26,7 +26,8 @@
 //   apart, and the servo's velocity-form accumulator restarts from it.
 // - Current limit: the model's acceleration is bounded by what Imax can give
 //   against the estimated load, and the q voltage by a one-step prediction of
-//   iq (which also holds when the machine's torque constant is not the model's);
+//   iq corrected by that prediction's measured error (UqModelError,
+//   controller_io.hpp: so it also holds when the machine's flux is not the model's);
 //   the realised v is back-calculated through both limits.
 #include <cstddef>
 #include <cstdint>
