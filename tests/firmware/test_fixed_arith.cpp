@@ -302,8 +302,10 @@ TEST(FixedArith, MulAccRoundsOnceAndSaturatesItsPartialSums) {
   for (int k = 0; k < 3; ++k) big.add(Fixed<0>::min(), Fixed<0>::min(), c);
   EXPECT_EQ(big.raw(), INT64_MAX);
   EXPECT_EQ(c.saturated, 2U);
+  // six products of -2^62 + 2^31 from 2^63 - 1: the 5th and 6th adds leave int64, held at -2^63
   for (int k = 0; k < 6; ++k) big.add(Fixed<0>::min(), Fixed<0>::max(), c);
-  EXPECT_GE(big.raw(), INT64_MIN + 1);
+  EXPECT_EQ(big.raw(), INT64_MIN);
+  EXPECT_EQ(c.saturated, 4U);
 }
 
 TEST(FixedArith, SatCounterStopsAtItsMaximumInsteadOfWrapping) {
@@ -455,17 +457,18 @@ TEST(FixedArith, CompileTimeRoundShiftEqualsTheGenericOne) {
   check_round_shift_c<63>(14);
 }
 
-// add_held (MulAcc, the drive's Acc) against the sum held within +-(2^63 - 1) in
-// 128 bits, with its count, at the edges and on random terms.
+// add_held (MulAcc, the drive's Acc) against the sum held within the int64 range
+// [-2^63, 2^63 - 1] in 128 bits, with its count, at the edges and on random terms.
 TEST(FixedArith, HeldSumEqualsTheClampedExactSum) {
-  const std::int64_t kHeldMin = INT64_MIN + 1;
-  std::vector<std::int64_t> xs = {0, 1, -1, INT64_MAX, INT64_MAX - 1, kHeldMin, kHeldMin + 1, std::int64_t{1} << 62,
+  const std::int64_t kHeldMin = INT64_MIN;
+  std::vector<std::int64_t> xs = {0, 1, -1, INT64_MAX, INT64_MAX - 1, kHeldMin, kHeldMin + 1, kHeldMin + 2, std::int64_t{1} << 62,
                                   -(std::int64_t{1} << 62)};
   std::mt19937_64 rng(0xADDU);
   for (int i = 0; i < 2000; ++i) xs.push_back(static_cast<std::int64_t>(rng()) >> (i % 64));
   for (const std::int64_t acc : xs) {
     for (const std::int64_t p : {std::int64_t{0}, std::int64_t{1}, std::int64_t{-1}, std::int64_t{1} << 62,
-                                 -(std::int64_t{1} << 62), acc, -acc, static_cast<std::int64_t>(rng()) >> 1}) {
+                                 -(std::int64_t{1} << 62), acc, acc == INT64_MIN ? INT64_MAX : -acc,
+                                 static_cast<std::int64_t>(rng()) >> 1}) {
       const Int128 exact = Int128{acc} + p;
       const bool held = exact > INT64_MAX || exact < kHeldMin;
       const std::int64_t want = exact > INT64_MAX ? INT64_MAX : (exact < kHeldMin ? kHeldMin : static_cast<std::int64_t>(exact));

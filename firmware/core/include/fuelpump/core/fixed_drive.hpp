@@ -59,7 +59,7 @@ using Ohm = Fixed<26>;     // Ohm, +-32
 // ---- small integer helpers of the step ----------------------------------------
 
 // A 64-bit sum of products and values in Q(Fp), rounded once at the end. A
-// partial sum beyond +-(2^63 - 1) is held there and counted.
+// partial sum beyond the int64 range is held at its end and counted.
 template <int Fp>
 class Acc {
  public:
@@ -85,7 +85,7 @@ class Acc {
       constexpr std::int64_t lim = INT64_MAX >> s;
       if (r > lim || r < -lim) {
         detail::bump(c.saturated);
-        acc_ = r > 0 ? INT64_MAX : INT64_MIN + 1;
+        acc_ = r > 0 ? INT64_MAX : INT64_MIN;
         return *this;
       }
     }

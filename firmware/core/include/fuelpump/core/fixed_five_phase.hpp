@@ -18,7 +18,7 @@
 // Volt = Q20, the phase-axis coefficients and sin/cos Q30 (|.| <= 1), R Q26 (Ohm),
 // p psi Q30 (Wb), Lz/L Q30, kp Q24 (V/A), ki Tf Q31 (V/A per step), xy_max Q20 (V),
 // the d-q current limit squared after the fault Q18 (A^2). Each sum of products is
-// formed exactly in int64 (add_held: a partial sum beyond +-(2^63 - 1) is held and
+// formed exactly in int64 (add_held: a partial sum beyond the int64 range is held and
 // counted) and rounded once to its format (round_shift_c: saturation counted). The
 // caller passes the stage counter (FixedDrive: counters().xy).
 //

@@ -186,14 +186,20 @@ constexpr std::int32_t round_shift_product(std::int64_t p, SatCounter& c) {
   }
 }
 
-// acc + p held within +-(2^63 - 1) (counted when held): one 64-bit add and its
-// overflow flag on the M3, plus the test for the one sum, -2^63, that fits int64
-// but is outside the held range (so that the sum's negation is always exact).
+// acc + p held within the int64 range [-2^63, 2^63 - 1] (counted when held): one
+// 64-bit add and its overflow flag on the M3 (ADDS, ADCS, BVS), nothing else.
+// The held range is the whole int64 range: no sum's value is ever negated (the
+// accumulators are only rounded, round_shift_c takes any int64, and compared), so
+// -2^63 needs no exclusion. (Until issue 10's third round the held range was
+// +-(2^63 - 1): a sum of exactly -2^63 was held at -2^63 + 1 and counted, at a cost of
+// a 64-bit compare and branch per add, 4 instructions on the M3; both give the same
+// rounded result for every shift D >= 1, since the two differ in the lowest bit and
+// round_shift_c adds 2^(D-1) - 1 there, which carries in neither.)
 constexpr std::int64_t add_held(std::int64_t acc, std::int64_t p, SatCounter& c) {
   std::int64_t r = 0;
-  if (__builtin_add_overflow(acc, p, &r) || r == INT64_MIN) {
+  if (__builtin_add_overflow(acc, p, &r)) {
     bump(c.saturated);
-    return p > 0 ? INT64_MAX : INT64_MIN + 1;
+    return p > 0 ? INT64_MAX : INT64_MIN;
   }
   return r;
 }
@@ -360,7 +366,7 @@ constexpr Fixed<F> mul(Fixed<F> a, Fixed<F> b, SatCounter& c) {
 // servo's sums, theta + ts omega + ts^2/2 accel): each product Fixed<Fa> *
 // Fixed<Fb> with Fa + Fb = Fp is exact in Q(Fp) on 64 bits, so terms of
 // different formats add as long as their fractional bits sum to Fp. A partial
-// sum beyond +-(2^63 - 1) is held there; each add that overflows is counted.
+// sum beyond the int64 range is held at its end; each add that overflows is counted.
 template <int Fp>
 class MulAcc {
  public:
