@@ -457,6 +457,23 @@ TEST(FixedArith, CompileTimeRoundShiftEqualsTheGenericOne) {
   check_round_shift_c<63>(14);
 }
 
+// detail::product (the step's 32 x 32 -> 64 product behind an optimisation barrier on
+// the Cortex-M) is the exact product at run time and in constant evaluation.
+TEST(FixedArith, ProductIsTheExactProduct) {
+  static_assert(fx::detail::product(INT32_MIN, INT32_MIN) == (std::int64_t{1} << 62), "constexpr product");
+  static_assert(fx::detail::product(INT32_MIN, INT32_MAX) == -(std::int64_t{1} << 62) + (std::int64_t{1} << 31),
+                "constexpr product");
+  const std::int32_t edges[] = {INT32_MIN, INT32_MIN + 1, -65536, -1, 0, 1, 65536, INT32_MAX - 1, INT32_MAX};
+  for (const std::int32_t a : edges)
+    for (const std::int32_t b : edges) ASSERT_EQ(fx::detail::product(a, b), std::int64_t{a} * b) << a << " " << b;
+  std::mt19937_64 rng(0x5A11U);
+  for (int i = 0; i < 100000; ++i) {
+    const auto a = static_cast<std::int32_t>(rng());
+    const auto b = static_cast<std::int32_t>(rng() >> (i % 32));
+    ASSERT_EQ(fx::detail::product(a, b), std::int64_t{a} * b) << a << " " << b;
+  }
+}
+
 // add_held (MulAcc, the drive's Acc) against the sum held within the int64 range
 // [-2^63, 2^63 - 1] in 128 bits, with its count, at the edges and on random terms.
 TEST(FixedArith, HeldSumEqualsTheClampedExactSum) {

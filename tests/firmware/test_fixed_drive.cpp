@@ -502,6 +502,57 @@ TEST(FixedStages, SvpwmEqualsThePerOperationForm) {
   EXPECT_GT(counted, 0);
 }
 
+// The PASMC's acceleration bounds with the shared part formed once
+// (FixedPasmc::accel_bounds) against the two three-term held sums of the form before
+// (Kt/J iq_limit first, then -B/J ym2, then -T/J), at every edge combination of the
+// three constants and the three signals (7^6, the all-INT32_MIN products of +2^62
+// among them) and on random values: the Q14 results are equal, and whenever a held
+// add differs, both results are saturated and counted. Under UBSan (host-debug) an
+// overflow of a sum fails the run.
+TEST(FixedStages, PasmcAccelBoundsEqualTheThreeTermSums) {
+  const std::int32_t edges[] = {INT32_MIN, INT32_MIN + 1, -(1 << 30), 0, 1 << 30, INT32_MAX - 1, INT32_MAX};
+  const auto three_term = [](const fx::FixedMotor& m, fx::Amp iq_limit, fx::Speed ym2, fx::Torque load, fx::SatCounter& c) {
+    fx::Acc<44> hi;
+    hi.mac(m.kt_over_J, iq_limit, c).msub(m.B_over_J, ym2, c).msub(m.inv_J, load, c);
+    fx::Acc<44> lo;
+    lo.msub(m.kt_over_J, iq_limit, c).msub(m.B_over_J, ym2, c).msub(m.inv_J, load, c);
+    return fx::FixedPasmc::AccelBounds{lo.result<14>(c), hi.result<14>(c)};
+  };
+  long cases = 0;
+  long saturated = 0;
+  const auto check = [&](std::int32_t kt, std::int32_t b, std::int32_t inv_j, std::int32_t iq, std::int32_t w,
+                         std::int32_t t) {
+    fx::FixedMotor m{};
+    m.kt_over_J = fx::Fixed<20>::from_raw(kt);
+    m.B_over_J = fx::Fixed<24>::from_raw(b);
+    m.inv_J = fx::Fixed<20>::from_raw(inv_j);
+    fx::SatCounter c_new;
+    fx::SatCounter c_old;
+    const auto got = fx::FixedPasmc::accel_bounds(m, fx::Amp::from_raw(iq), fx::Speed::from_raw(w),
+                                                  fx::Torque::from_raw(t), c_new);
+    const auto want = three_term(m, fx::Amp::from_raw(iq), fx::Speed::from_raw(w), fx::Torque::from_raw(t), c_old);
+    ASSERT_EQ(got.hi.raw(), want.hi.raw()) << kt << " " << b << " " << inv_j << " " << iq << " " << w << " " << t;
+    ASSERT_EQ(got.lo.raw(), want.lo.raw()) << kt << " " << b << " " << inv_j << " " << iq << " " << w << " " << t;
+    ASSERT_EQ(c_new.saturated == 0U, c_old.saturated == 0U) << kt << " " << b << " " << inv_j << " " << iq;
+    ++cases;
+    saturated += c_new.saturated > 0U ? 1 : 0;
+  };
+  for (int combo = 0; combo < 7 * 7 * 7 * 7 * 7 * 7; ++combo) {
+    std::int32_t v[6];
+    int rest = combo;
+    for (int i = 0; i < 6; ++i, rest /= 7) v[i] = edges[rest % 7];
+    check(v[0], v[1], v[2], v[3], v[4], v[5]);
+  }
+  std::mt19937 rng(0xACCU);
+  for (int n = 0; n < 200000; ++n) {
+    std::int32_t v[6];
+    for (auto& x : v) x = static_cast<std::int32_t>(rng()) >> (rng() % 24);
+    check(v[0], v[1], v[2], v[3], v[4], v[5]);
+  }
+  std::printf("PASMC acceleration bounds: %ld cases equal to the three-term sums, %ld saturated\n", cases, saturated);
+  EXPECT_GT(saturated, 0);
+}
+
 // Reference shaping and window (slow loop): the filter in Q31 x Q40, the pump
 // map, derivatives by 1/Ts in Q20 and 1/Ts^2 in Q8: speeds within 1e-5 rad/s,
 // the first derivative within 0.05 rad/s^2, the second within 100 rad/s^3.

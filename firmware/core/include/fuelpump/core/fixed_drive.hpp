@@ -66,13 +66,13 @@ class Acc {
   template <int Fa, int Fb>
   constexpr Acc& mac(Fixed<Fa> a, Fixed<Fb> b, SatCounter& c) {
     static_assert(Fa + Fb == Fp, "Acc<Fp>::mac: Fa + Fb must be Fp");
-    put(std::int64_t{a.raw()} * b.raw(), c);
+    put(detail::product(a.raw(), b.raw()), c);
     return *this;
   }
   template <int Fa, int Fb>
   constexpr Acc& msub(Fixed<Fa> a, Fixed<Fb> b, SatCounter& c) {
     static_assert(Fa + Fb == Fp, "Acc<Fp>::msub: Fa + Fb must be Fp");
-    put(-(std::int64_t{a.raw()} * b.raw()), c);  // |product| <= 2^62: negation exact
+    put(-detail::product(a.raw(), b.raw()), c);  // |product| <= 2^62: negation exact
     return *this;
   }
   // + x, exact (x 2^(Fp - F)) unless the sum leaves the 64-bit range (counted).
@@ -108,15 +108,15 @@ class Acc {
 };
 
 namespace detail {
+constexpr std::uint64_t square_u64(std::int32_t x) {
+  const std::uint64_t m = magnitude(x);
+  return m * m;  // <= 2^62
+}
 // round(sqrt(n)) of a uint64 (no tie possible), as a saturated int32.
 constexpr std::int32_t sqrt_round_u64(std::uint64_t n, SatCounter& c) {
   const IsqrtResult r = isqrt_floor(n);
   const std::uint64_t rounded = r.root + (r.rem > r.root ? 1U : 0U);
   return from_sign_magnitude(false, rounded, c);
-}
-constexpr std::uint64_t square_u64(std::int32_t x) {
-  const std::uint64_t m = magnitude(x);
-  return m * m;  // <= 2^62
 }
 }  // namespace detail
 
@@ -132,7 +132,7 @@ template <int Fs, int Fi>
 constexpr Unit sat_ratio(Fixed<Fs> s, Fixed<Fi> inv_layer) {
   static_assert(Fs + Fi <= 62 && Fs + Fi >= 30, "sat_ratio: product format out of reach");
   constexpr std::int64_t one = std::int64_t{1} << (Fs + Fi);
-  std::int64_t p = std::int64_t{s.raw()} * inv_layer.raw();
+  std::int64_t p = detail::product(s.raw(), inv_layer.raw());
   p = p > one ? one : (p < -one ? -one : p);
   SatCounter none;  // |p| <= 1: cannot saturate
   return Unit::from_raw(detail::round_shift_c<Fs + Fi - 30>(p, none));
@@ -650,13 +650,9 @@ class FixedPasmc {
 
   FixedVoltageCommand fast_step(const FixedMotor& m, const FixedFastInputs& in, Ohm weL, SatCounter& c) {
     // current limit on the model's acceleration
-    Acc<44> hi;
-    hi.mac(m.kt_over_J, in.iq_limit_A, c).msub(m.B_over_J, ym2_, c).msub(m.inv_J, in.mech.load_torque_Nm, c);
-    Acc<44> lo;
-    lo.msub(m.kt_over_J, in.iq_limit_A, c).msub(m.B_over_J, ym2_, c).msub(m.inv_J, in.mech.load_torque_Nm, c);
-    // Q14 (+-131072 rad/s^2): the bound adds the estimated load to Kt Imax / J
-    const Fixed<14> a_hi = hi.result<14>(c);
-    const Fixed<14> a_lo = lo.result<14>(c);
+    const AccelBounds bounds = accel_bounds(m, in.iq_limit_A, ym2_, in.mech.load_torque_Nm, c);
+    const Fixed<14> a_hi = bounds.hi;
+    const Fixed<14> a_lo = bounds.lo;
     ApS v1 = v1_;
     Jerk v2 = accel_bounded_rate(v2_, a_lo, a_hi, c);
 
@@ -718,6 +714,33 @@ class FixedPasmc {
 
   FixedPasmcTelemetry telemetry() const {
     return {ym1_, ym2_, ym3_, last_v1_, last_v2_, s1_, s2_, eps1_, eps2_, gam1_, gam2_};
+  }
+
+  // The model's acceleration bounds under the current limit, Q14 (+-131072 rad/s^2):
+  // +-Kt/J iq_limit - B/J ym2 - T_load/J (the bound adds the estimated load to Kt Imax / J).
+  //
+  // The two share -B/J ym2 - T/J: formed once (two products instead of four). Range
+  // proof that the result equals the two three-term held sums hi = ((P + b) + t),
+  // lo = ((-P + b) + t) for every input (test FixedStages.PasmcAccelBoundsEqualTheThreeTermSums,
+  // every edge combination, under UBSan too): each term is an int32 x int32 product
+  // (or its negation), |term| <= 2^62. Two such terms leave int64 only when both are
+  // +2^62 (a sum >= -2^63 always fits below); then the exact three-term sum is
+  // >= 2^63 - 2^62 = 2^62 and every held order gives >= 2^63 - 1 - 2^62: all of them
+  // saturate the Q14 result (Q44 -> Q14 keeps int32 only within [-2^61 - 2^29,
+  // 2^61 - 2^29)) to its maximum. Without an overflow every order is the exact sum.
+  // What can differ is only the count of such a case (one held add more or fewer;
+  // the saturated result is counted in every form).
+  struct AccelBounds {
+    Fixed<14> lo, hi;
+  };
+  static AccelBounds accel_bounds(const FixedMotor& m, Amp iq_limit, Speed ym2, Torque load, SatCounter& c) {
+    Acc<44> common;
+    common.msub(m.B_over_J, ym2, c).msub(m.inv_J, load, c);
+    Acc<44> hi = common;
+    hi.mac(m.kt_over_J, iq_limit, c);
+    Acc<44> lo = common;
+    lo.msub(m.kt_over_J, iq_limit, c);
+    return {lo.result<14>(c), hi.result<14>(c)};
   }
 
  private:
@@ -930,8 +953,8 @@ class FixedFieldWeakening {
     Amp id_ff = Amp::zero();
     if (cq.raw() > 0 && a.raw() > 0) {
       // disc = b^2 - 4 a c in Q32: b^2 exact (Q32), 4 a c = a c (Q36) / 4
-      const std::int64_t b2 = std::int64_t{b.raw()} * b.raw();
-      const std::int64_t ac4 = detail::round_shift_i64(std::int64_t{a.raw()} * cq.raw(), 2);
+      const std::int64_t b2 = detail::product(b.raw(), b.raw());
+      const std::int64_t ac4 = detail::round_shift_i64(detail::product(a.raw(), cq.raw()), 2);
       const std::int64_t disc = b2 - ac4;
       const Fixed<24> two_a = add(a, a, c);
       Fixed<16> num = neg(b, c);
@@ -1112,7 +1135,7 @@ class FixedDrive {
     // <= 2^30 and |raw| <= 2^31; a rotation pair c a - s b has |.| <= sqrt(c^2 + s^2)
     // sqrt(a^2 + b^2) <= 2^30.5 2^31, so the inverse Park sums stay below 2^61.5 and
     // the four-term phase sums (two such pairs) below 2^62.5.
-    const auto p = [](Volt v, Unit k) { return std::int64_t{v.raw()} * k.raw(); };
+    const auto p = [](Volt v, Unit k) { return detail::product(v.raw(), k.raw()); };
     const Volt valpha = Volt::from_raw(detail::round_shift_c<30>(p(u.ud_V, sca.c) - p(u.uq_V, sca.s), cmo));
     const Volt vbeta = Volt::from_raw(detail::round_shift_c<30>(p(u.ud_V, sca.s) + p(u.uq_V, sca.c), cmo));
     if (!six) five_step(ialpha, ibeta, ix, iy, valpha, vbeta, mech.omega_rad_s, sca, cmd.enable, ux, uy);
@@ -1212,7 +1235,7 @@ class FixedDrive {
     // kS = 2^31/6, kRt = 2^31 sqrt(3)/6, |raw| <= 2^31; |A| <= (kT + 2 kS) 2^31 =
     // (2/3) 2^62, |B| <= 2 kRt 2^31 = 0.58 2^62, the same for C and D: every sum
     // below stays within 1.25 2^62 < 2^63.
-    const auto p = [](std::int32_t k, Amp i) { return std::int64_t{k} * i.raw(); };
+    const auto p = [](std::int32_t k, Amp i) { return detail::product(k, i.raw()); };
     const std::int64_t A = p(kT, ph[0]) - p(kS, ph[1]) - p(kS, ph[2]);
     const std::int64_t B = p(kRt, ph[3]) - p(kRt, ph[4]);
     const std::int64_t C = p(kS, ph[3]) + p(kS, ph[4]) - p(kT, ph[5]);
@@ -1268,9 +1291,9 @@ class FixedDrive {
       // (v + offset) inv as v inv + offset inv: two 32 x 32 products (SMULL), each
       // |.| <= 2^62, whose exact sum is (v + offset) inv, |.| <= 2^62: the int64 add
       // cannot overflow; offset inv once per set.
-      const std::int64_t offset_inv = std::int64_t{offset} * inv_vdc;
+      const std::int64_t offset_inv = detail::product(offset, inv_vdc);
       for (int k = 0; k < 3; ++k) {
-        const std::int64_t p = std::int64_t{v[b + k].raw()} * inv_vdc + offset_inv;
+        const std::int64_t p = detail::product(v[b + k].raw(), inv_vdc) + offset_inv;
         const std::int64_t dd = kHalf + detail::floor_shift<26>(p + ((std::int64_t{1} << 25) - (p < 0 ? 1 : 0)));
         std::int32_t dc = 0;
         if (detail::fits_int32(dd)) {

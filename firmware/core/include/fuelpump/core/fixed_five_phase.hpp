@@ -93,7 +93,7 @@ class FixedFivePhaseXy {
   void voltages(Amp i_alpha, Amp i_beta, Amp i_x, Amp i_y, Volt u_alpha, Volt u_beta, Speed omega,
                 const SinCosQ30& sca, Volt& ux, Volt& uy, SatCounter& c) {
     // |coefficient| <= 2^30, |raw| <= 2^31: each product <= 2^61, held sums.
-    const auto p = [](std::int32_t k, std::int32_t v) { return std::int64_t{k} * v; };
+    const auto p = [](std::int32_t k, std::int32_t v) { return detail::product(k, v); };
     const auto sum2 = [&c](std::int64_t a, std::int64_t b) { return detail::add_held(a, b, c); };
     const Amp i_a = Amp::from_raw(detail::round_shift_c<30>(sum2(p(c1_.raw(), i_alpha.raw()), p(s1_.raw(), i_beta.raw())), c));
     const Volt u_a = Volt::from_raw(detail::round_shift_c<30>(sum2(p(c1_.raw(), u_alpha.raw()), p(s1_.raw(), u_beta.raw())), c));

@@ -68,6 +68,28 @@ namespace detail {
 
 inline constexpr std::uint64_t kTwo31 = std::uint64_t{1} << 31;
 
+// The value unchanged, hidden from the optimiser (no instruction): on the Cortex-M an
+// empty asm with the operand in a register; elsewhere plain. Why: where GCC knows that an
+// int64 value fits int32 (a saturated result, a clamp), it drops the truncation and
+// sign extension, keeps the int64, and then multiplies 64 x 64 (MUL, MLA, UMULL and an
+// add: 3 to 4 instructions more than one SMULL) in the step's products.
+inline std::int32_t opaque_i32(std::int32_t x) {
+#if defined(__arm__)
+  __asm__("" : "+r"(x));
+#endif
+  return x;
+}
+
+// The exact product of two int32 (|p| <= 2^62): one SMULL on the Cortex-M3/M4.
+// Same value on every target; constant evaluation takes the plain product.
+constexpr std::int64_t product(std::int32_t a, std::int32_t b) {
+  if (!__builtin_is_constant_evaluated()) {
+    a = opaque_i32(a);
+    b = opaque_i32(b);
+  }
+  return std::int64_t{a} * b;
+}
+
 // |x| without overflow, also for INT64_MIN.
 constexpr std::uint64_t magnitude(std::int64_t x) {
   return x < 0 ? std::uint64_t{0} - static_cast<std::uint64_t>(x) : static_cast<std::uint64_t>(x);
@@ -353,7 +375,7 @@ constexpr Fixed<Fd> rescale(Fixed<Fs> x, SatCounter& c) {
 // rounded once. Error <= 1/2 LSB of Fr unless saturated.
 template <int Fr, int Fa, int Fb>
 constexpr Fixed<Fr> mul(Fixed<Fa> a, Fixed<Fb> b, SatCounter& c) {
-  const std::int64_t p = std::int64_t{a.raw()} * b.raw();  // |p| <= 2^62: exact
+  const std::int64_t p = detail::product(a.raw(), b.raw());  // |p| <= 2^62: exact
   return Fixed<Fr>::from_raw(detail::round_shift_product<Fa + Fb - Fr>(p, c));
 }
 
@@ -373,7 +395,7 @@ class MulAcc {
   template <int Fa, int Fb>
   constexpr void add(Fixed<Fa> a, Fixed<Fb> b, SatCounter& c) {
     static_assert(Fa + Fb == Fp, "MulAcc<Fp>::add: the product format Fa + Fb must be Fp");
-    acc_ = detail::add_held(acc_, std::int64_t{a.raw()} * b.raw(), c);
+    acc_ = detail::add_held(acc_, detail::product(a.raw(), b.raw()), c);
   }
   template <int Fr>
   constexpr Fixed<Fr> result(SatCounter& c) const {
