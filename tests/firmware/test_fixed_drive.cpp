@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <vector>
 
 #include "fuelpump/core/drive.hpp"
 #include "fuelpump/core/fixed_drive.hpp"
@@ -140,6 +141,41 @@ TEST(FixedStages, VsdGroupedSumsEqualTheTableForm) {
     check(ph);
   }
   EXPECT_GT(cases, 200000);
+}
+
+// Park with plain int64 sums (FixedDrive::park) against the held Acc<54> form, with
+// sin/cos from sin_cos at the quadrant angles (|s|, |c| = 2^30, the extremes of its
+// range), either side of them and at random angles, the currents at every int32 edge:
+// equal results and counts. Under UBSan (host-debug) an overflow fails the run.
+TEST(FixedStages, ParkPlainSumsEqualTheHeldForm) {
+  const std::int32_t edges[] = {INT32_MIN, INT32_MIN + 1, -1, 0, 1, INT32_MAX - 1, INT32_MAX};
+  std::vector<std::uint32_t> angles;
+  for (std::uint32_t k = 0; k < 8; ++k) {
+    const std::uint32_t a = k * 0x20000000U;
+    angles.insert(angles.end(), {a, a + 1U, a - 1U});
+  }
+  std::mt19937 rng(0xDA7U);
+  for (int n = 0; n < 2000; ++n) angles.push_back(static_cast<std::uint32_t>(rng()));
+  long cases = 0;
+  for (const std::uint32_t turns : angles) {
+    const fx::SinCosQ30 th = fx::sin_cos(fx::Angle{turns});
+    for (const std::int32_t a : edges) {
+      for (const std::int32_t b : edges) {
+        fx::SatCounter c_new;
+        fx::SatCounter c_old;
+        const fx::FixedDrive::Dq got = fx::FixedDrive::park(fx::Amp::from_raw(a), fx::Amp::from_raw(b), th, c_new);
+        fx::Acc<54> d;
+        fx::Acc<54> q;
+        d.mac(fx::Amp::from_raw(a), th.c, c_old).mac(fx::Amp::from_raw(b), th.s, c_old);
+        q.msub(fx::Amp::from_raw(a), th.s, c_old).mac(fx::Amp::from_raw(b), th.c, c_old);
+        ASSERT_EQ(got.d.raw(), d.result<24>(c_old).raw()) << turns << " " << a << " " << b;
+        ASSERT_EQ(got.q.raw(), q.result<24>(c_old).raw()) << turns << " " << a << " " << b;
+        ASSERT_EQ(c_new.saturated, c_old.saturated) << turns << " " << a << " " << b;
+        ++cases;
+      }
+    }
+  }
+  EXPECT_GT(cases, 90000);
 }
 
 TEST(FixedStages, PumpMapMatchesDouble) {

@@ -1235,7 +1235,7 @@ class FixedDrive {
     // kS = 2^31/6, kRt = 2^31 sqrt(3)/6, |raw| <= 2^31; |A| <= (kT + 2 kS) 2^31 =
     // (2/3) 2^62, |B| <= 2 kRt 2^31 = 0.58 2^62, the same for C and D: every sum
     // below stays within 1.25 2^62 < 2^63.
-    const auto p = [](std::int32_t k, Amp i) { return detail::product(k, i.raw()); };
+    const auto p = [](std::int32_t k, Amp i) { return std::int64_t{k} * i.raw(); };  // k a constant: GCC picks the product
     const std::int64_t A = p(kT, ph[0]) - p(kS, ph[1]) - p(kS, ph[2]);
     const std::int64_t B = p(kRt, ph[3]) - p(kRt, ph[4]);
     const std::int64_t C = p(kS, ph[3]) + p(kS, ph[4]) - p(kT, ph[5]);
@@ -1246,11 +1246,14 @@ class FixedDrive {
     x = Amp::from_raw(detail::round_shift_c<31>(xx, c));
     y = Amp::from_raw(detail::round_shift_c<31>(yy, c));
   }
+  // th: sin_cos's result (|s|, |c| <= 2^30; the step and reset_steady pass nothing else).
+  // Plain int64 sums in Q54, no held add: sin_cos's results are within [-2^30, 2^30]
+  // (clamped there), |raw| <= 2^31, so each product is within 2^61 and each two-term
+  // sum within 2^62 (the same exact integers as the held Acc<54> form, which never held).
   static Dq park(Amp alpha, Amp beta, const SinCosQ30& th, SatCounter& c) {
-    Acc<54> d, q;
-    d.mac(alpha, th.c, c).mac(beta, th.s, c);
-    q.msub(alpha, th.s, c).mac(beta, th.c, c);
-    return {d.result<24>(c), q.result<24>(c)};
+    const std::int64_t d = std::int64_t{alpha.raw()} * th.c.raw() + std::int64_t{beta.raw()} * th.s.raw();
+    const std::int64_t q = std::int64_t{beta.raw()} * th.c.raw() - std::int64_t{alpha.raw()} * th.s.raw();
+    return {Amp::from_raw(detail::round_shift_c<30>(d, c)), Amp::from_raw(detail::round_shift_c<30>(q, c))};
   }
 
   // Min-max zero sequence per three-phase set; duty = 1/2 + (v + offset) / vdc, clamped to [0, 1].
