@@ -18,7 +18,7 @@
 // Volt = Q20, the phase-axis coefficients and sin/cos Q30 (|.| <= 1), R Q26 (Ohm),
 // p psi Q30 (Wb), Lz/L Q30, kp Q24 (V/A), ki Tf Q31 (V/A per step), xy_max Q20 (V),
 // the d-q current limit squared after the fault Q18 (A^2). Each sum of products is
-// formed exactly in int64 (add_held: a partial sum beyond +-(2^63 - 1) is held and
+// formed exactly in int64 (add_held: a partial sum beyond the int64 range is held and
 // counted) and rounded once to its format (round_shift_c: saturation counted). The
 // caller passes the stage counter (FixedDrive: counters().xy).
 //
@@ -93,7 +93,7 @@ class FixedFivePhaseXy {
   void voltages(Amp i_alpha, Amp i_beta, Amp i_x, Amp i_y, Volt u_alpha, Volt u_beta, Speed omega,
                 const SinCosQ30& sca, Volt& ux, Volt& uy, SatCounter& c) {
     // |coefficient| <= 2^30, |raw| <= 2^31: each product <= 2^61, held sums.
-    const auto p = [](std::int32_t k, std::int32_t v) { return std::int64_t{k} * v; };
+    const auto p = [](std::int32_t k, std::int32_t v) { return detail::product(k, v); };
     const auto sum2 = [&c](std::int64_t a, std::int64_t b) { return detail::add_held(a, b, c); };
     const Amp i_a = Amp::from_raw(detail::round_shift_c<30>(sum2(p(c1_.raw(), i_alpha.raw()), p(s1_.raw(), i_beta.raw())), c));
     const Volt u_a = Volt::from_raw(detail::round_shift_c<30>(sum2(p(c1_.raw(), u_alpha.raw()), p(s1_.raw(), u_beta.raw())), c));

@@ -68,6 +68,28 @@ namespace detail {
 
 inline constexpr std::uint64_t kTwo31 = std::uint64_t{1} << 31;
 
+// The value unchanged, hidden from the optimiser (no instruction): on the Cortex-M an
+// empty asm with the operand in a register; elsewhere plain. Why: where GCC knows that an
+// int64 value fits int32 (a saturated result, a clamp), it drops the truncation and
+// sign extension, keeps the int64, and then multiplies 64 x 64 (MUL, MLA, UMULL and an
+// add: 3 to 4 instructions more than one SMULL) in the step's products.
+inline std::int32_t opaque_i32(std::int32_t x) {
+#if defined(__arm__)
+  __asm__("" : "+r"(x));
+#endif
+  return x;
+}
+
+// The exact product of two int32 (|p| <= 2^62): one SMULL on the Cortex-M3/M4.
+// Same value on every target; constant evaluation takes the plain product.
+constexpr std::int64_t product(std::int32_t a, std::int32_t b) {
+  if (!__builtin_is_constant_evaluated()) {
+    a = opaque_i32(a);
+    b = opaque_i32(b);
+  }
+  return std::int64_t{a} * b;
+}
+
 // |x| without overflow, also for INT64_MIN.
 constexpr std::uint64_t magnitude(std::int64_t x) {
   return x < 0 ? std::uint64_t{0} - static_cast<std::uint64_t>(x) : static_cast<std::uint64_t>(x);
@@ -186,14 +208,20 @@ constexpr std::int32_t round_shift_product(std::int64_t p, SatCounter& c) {
   }
 }
 
-// acc + p held within +-(2^63 - 1) (counted when held): one 64-bit add and its
-// overflow flag on the M3, plus the test for the one sum, -2^63, that fits int64
-// but is outside the held range (so that the sum's negation is always exact).
+// acc + p held within the int64 range [-2^63, 2^63 - 1] (counted when held): one
+// 64-bit add and its overflow flag on the M3 (ADDS, ADCS, BVS), nothing else.
+// The held range is the whole int64 range: no sum's value is ever negated (the
+// accumulators are only rounded, round_shift_c takes any int64, and compared), so
+// -2^63 needs no exclusion. (Until issue 10's third round the held range was
+// +-(2^63 - 1): a sum of exactly -2^63 was held at -2^63 + 1 and counted, at a cost of
+// a 64-bit compare and branch per add, 4 instructions on the M3; both give the same
+// rounded result for every shift D >= 1, since the two differ in the lowest bit and
+// round_shift_c adds 2^(D-1) - 1 there, which carries in neither.)
 constexpr std::int64_t add_held(std::int64_t acc, std::int64_t p, SatCounter& c) {
   std::int64_t r = 0;
-  if (__builtin_add_overflow(acc, p, &r) || r == INT64_MIN) {
+  if (__builtin_add_overflow(acc, p, &r)) {
     bump(c.saturated);
-    return p > 0 ? INT64_MAX : INT64_MIN + 1;
+    return p > 0 ? INT64_MAX : INT64_MIN;
   }
   return r;
 }
@@ -347,7 +375,7 @@ constexpr Fixed<Fd> rescale(Fixed<Fs> x, SatCounter& c) {
 // rounded once. Error <= 1/2 LSB of Fr unless saturated.
 template <int Fr, int Fa, int Fb>
 constexpr Fixed<Fr> mul(Fixed<Fa> a, Fixed<Fb> b, SatCounter& c) {
-  const std::int64_t p = std::int64_t{a.raw()} * b.raw();  // |p| <= 2^62: exact
+  const std::int64_t p = detail::product(a.raw(), b.raw());  // |p| <= 2^62: exact
   return Fixed<Fr>::from_raw(detail::round_shift_product<Fa + Fb - Fr>(p, c));
 }
 
@@ -360,14 +388,14 @@ constexpr Fixed<F> mul(Fixed<F> a, Fixed<F> b, SatCounter& c) {
 // servo's sums, theta + ts omega + ts^2/2 accel): each product Fixed<Fa> *
 // Fixed<Fb> with Fa + Fb = Fp is exact in Q(Fp) on 64 bits, so terms of
 // different formats add as long as their fractional bits sum to Fp. A partial
-// sum beyond +-(2^63 - 1) is held there; each add that overflows is counted.
+// sum beyond the int64 range is held at its end; each add that overflows is counted.
 template <int Fp>
 class MulAcc {
  public:
   template <int Fa, int Fb>
   constexpr void add(Fixed<Fa> a, Fixed<Fb> b, SatCounter& c) {
     static_assert(Fa + Fb == Fp, "MulAcc<Fp>::add: the product format Fa + Fb must be Fp");
-    acc_ = detail::add_held(acc_, std::int64_t{a.raw()} * b.raw(), c);
+    acc_ = detail::add_held(acc_, detail::product(a.raw(), b.raw()), c);
   }
   template <int Fr>
   constexpr Fixed<Fr> result(SatCounter& c) const {
