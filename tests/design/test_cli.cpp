@@ -3,6 +3,7 @@
 #include "fuelpump/design/report.hpp"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
@@ -143,7 +144,7 @@ TEST(DesignCli, HelpIsRecognised) {
 }
 
 TEST(DesignCli, ALaterOptionWinsAlsoOverAnEarlierConfig) {
-  const std::string path = testing::TempDir() + "design_cli_order.cfg";
+  const std::string path = testing::TempDir() + "design_cli_order_" + std::to_string(::getpid()) + ".cfg";
   {
     std::ofstream out(path);
     out << "slow_hz = 1000\nqe = 5, 6\n";

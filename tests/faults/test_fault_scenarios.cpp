@@ -1,6 +1,7 @@
 // [[faults]] in scenario files: every entry read, every bad one refused with
 // its place and a clear message (FILE:LINE:COL).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
@@ -17,7 +18,7 @@ const char* const kHead =
 
 std::string write(const std::string& faults) {
   static int n = 0;
-  const std::string path = ::testing::TempDir() + "/fault_scenario_" + std::to_string(n++) + ".toml";
+  const std::string path = ::testing::TempDir() + "/fault_scenario_" + std::to_string(::getpid()) + "_" + std::to_string(n++) + ".toml";
   std::ofstream(path) << kHead << faults;
   return path;
 }

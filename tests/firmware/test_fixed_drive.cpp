@@ -106,7 +106,7 @@ TEST(FixedStages, VsdAndParkMatchDouble) {
 // comment is reached there) and on random currents. Also proves no partial sum
 // overflows: under UBSan (host-debug) an overflow fails the run.
 TEST(FixedStages, VsdGroupedSumsEqualTheTableForm) {
-  using Int128 = __int128;
+  __extension__ typedef __int128 Int128;  // __extension__: no -Wpedantic warning on the GCC type
   const auto reference = [](const fx::Amp (&ph)[fc::kPhases], const fx::Fixed<31>(&k)[fc::kPhases]) {
     Int128 sum = 0;
     for (int i = 0; i < fc::kPhases; ++i) sum += Int128{k[i].raw()} * ph[i].raw();

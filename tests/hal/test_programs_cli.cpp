@@ -124,8 +124,8 @@ class HilReportCli : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = ::testing::TempDir();
-    plant_ = dir_ + "hil_report_cli_plant.csv";
-    fw_ = dir_ + "hil_report_cli_fw.csv";
+    plant_ = dir_ + "hil_report_cli_plant_" + std::to_string(::getpid()) + ".csv";
+    fw_ = dir_ + "hil_report_cli_fw_" + std::to_string(::getpid()) + ".csv";
     std::ofstream(plant_) << "k,t_s,flowmeter_m3_s,flow_m3_s,omega_rad_s,id_A,iq_A,ix_A,iy_A,Po_Pa,TL_Nm,Te_Nm\n"
                           << "0,0,0,0,0,0,0,0,0,0,0,0\n"
                           << "1abc,0,0,0,0,0,0,0,0,0,0,0\n";

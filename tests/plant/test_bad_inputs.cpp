@@ -1,6 +1,7 @@
 // Hostile inputs to the plant emulator: huge or non-finite angles and states,
 // parameters out of their physical ranges, bad command lines of fuelpump-plant.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <sys/wait.h>
 
 #include <cmath>
@@ -33,7 +34,7 @@ void reference_wrap(double& theta, std::int64_t& revs) {
 
 std::string tmp(const std::string& name) {
   const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return ::testing::TempDir() + "fuelpump_plant_bad_" + info->name() + "_" + name;
+  return ::testing::TempDir() + "fuelpump_plant_bad_" + std::to_string(::getpid()) + "_" + info->name() + "_" + name;
 }
 
 std::string read_file(const std::string& path) {

@@ -1,5 +1,6 @@
 // fuelpump-plant --replay: CSV round trip and bad-input handling (exit 2, file:line).
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 
@@ -26,7 +27,7 @@ const char* const kOutHeader = "t_s,id_A,iq_A,ix_A,iy_A,omega_rad_s,theta_m_rad,
 
 std::string tmp(const std::string& name) {
   const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return ::testing::TempDir() + "fuelpump_plant_" + info->name() + "_" + name;
+  return ::testing::TempDir() + "fuelpump_plant_" + std::to_string(::getpid()) + "_" + info->name() + "_" + name;
 }
 
 void write_file(const std::string& path, const std::string& text) {

@@ -2,6 +2,7 @@
 // core in the same process: the targets of issue 10 ("Targets"), the float
 // figures taken from the same test run, never written down here.
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <sys/wait.h>
 
 #include <algorithm>
@@ -205,8 +206,8 @@ TEST(FixedJson, SaturationPerStageInJson) {
 }
 
 TEST(FixedCli, ArithOptionIsCheckedAndReachesTheRun) {
-  const std::string out = ::testing::TempDir() + "fuelpump_sim_arith_out.txt";
-  const std::string err = ::testing::TempDir() + "fuelpump_sim_arith_err.txt";
+  const std::string out = ::testing::TempDir() + "fuelpump_sim_arith_out_" + std::to_string(::getpid()) + ".txt";
+  const std::string err = ::testing::TempDir() + "fuelpump_sim_arith_err_" + std::to_string(::getpid()) + ".txt";
   const auto sim = [&](const std::string& args) {
     const std::string cmd = std::string("timeout 120 \"") + FUELPUMP_SIM_EXE + "\" " + args + " > \"" + out +
                             "\" 2> \"" + err + "\"";
