@@ -53,6 +53,6 @@ gtest_discover_tests(fuelpump_control_law_pins PROPERTIES LABELS firmware)
 
 # The fixed-point current-safe command against its float reference, the five-phase
 # x-y voltages against their model (test_cov_*: what the closed-loop tests do not pin).
-add_executable(fuelpump_cov_fixed_tests test_cov_fixed_current_safe.cpp test_cov_five_phase.cpp)
+add_executable(fuelpump_cov_fixed_tests test_cov_fixed_current_safe.cpp test_cov_five_phase.cpp test_cov_core.cpp)
 target_link_libraries(fuelpump_cov_fixed_tests PRIVATE fuelpump_core fuelpump_warnings GTest::gtest_main)
 gtest_discover_tests(fuelpump_cov_fixed_tests PROPERTIES LABELS firmware)
