@@ -71,6 +71,7 @@ set_tests_properties(hil.engine_command_line PROPERTIES LABELS hil TIMEOUT 60)
 
 # Unit tests of the application's pieces on their own (test_cov_*: the branches
 # the closed-loop tests do not reach, each with the behaviour it pins).
-add_executable(fuelpump_cov_app_tests test_cov_fault_monitor.cpp)
+add_executable(fuelpump_cov_app_tests test_cov_fault_monitor.cpp test_cov_app.cpp)
 target_link_libraries(fuelpump_cov_app_tests PRIVATE fuelpump_app fuelpump_warnings GTest::gtest_main)
+target_include_directories(fuelpump_cov_app_tests PRIVATE ${PROJECT_SOURCE_DIR}/tools/hil_rig)
 gtest_discover_tests(fuelpump_cov_app_tests PROPERTIES LABELS firmware)
