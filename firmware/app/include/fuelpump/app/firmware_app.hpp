@@ -239,7 +239,7 @@ class FirmwareApp {
     if (monitor_.second_open_phase()) stop |= pr::kFaultOpenPhase;
     // an open phase the drive cannot ride through (a core without a five-phase mode; both have one)
     if (monitor_.open_phase() != drive_.open_phase() && !drive_.set_open_phase(monitor_.open_phase())) {
-      stop |= pr::kFaultOpenPhase;
+      stop |= pr::kFaultOpenPhase;  // GCOVR_EXCL_LINE: unreachable today (ArithDrive::set_open_phase is true for both cores)
     }
     if (stop != 0U) {
       latched_ |= stop;

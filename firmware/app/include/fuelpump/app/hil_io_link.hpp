@@ -191,7 +191,7 @@ class HilIoLink {
   }
 
   void send_pwm_off(Outbox& out) {
-    if (!have_sensor_) return;
+    if (!have_sensor_) return;  // GCOVR_EXCL_BR_LINE: defensive; callers run only while running, which needs a stepped SensorFrame
     DutyCommand off{};
     for (float& x : off.duty) x = 0.5F;
     off.enable = false;
