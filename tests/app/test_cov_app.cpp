@@ -211,3 +211,39 @@ TEST_F(CovApp, TheFixedCoreCountsConstantsThatDoNotFitAndItsDutiesStayInRange) {
     EXPECT_FALSE(duties.enable);
   }
 }
+
+// ---- fault_monitor.hpp: configure() with zero counts -------------------------------------
+
+// A slow divider of 0 is taken as 1 (every sample a slow tick) and periods of 0
+// as one slow tick: no division by zero, and the slow checks judge from the
+// second tick on (the first records the history).
+TEST(CovFaultMonitorConfigure, ZeroDividerAndPeriodsAreOneTick) {
+  fa::FaultMonitorLimits lim;
+  lim.angle_frozen_periods = 0;
+  lim.flow_stuck_periods = 0;
+  lim.flow_implausible_periods = 0;
+  lim.flow_filter_periods = 0;
+  fa::FaultMonitor mon;
+  mon.configure(lim, 0U);
+  const fc::FlowToSpeed<float> map{fc::PumpModel<float>{}};
+  fc::SensorInputs<float> s = quiet_sample();
+  const float omega = map.speed_rad_s(s.flowmeter_m3_s);
+  mon.restart(s);
+  EXPECT_EQ(mon.check(s, omega, omega), 0U);  // history only
+  EXPECT_EQ(mon.check_slow(s, omega, omega, map), 0U);  // the first slow tick: history only
+  EXPECT_FALSE(mon.flowmeter_failed());
+  // the same angle and the same flow at the next tick, at speed: frozen and stuck at once
+  EXPECT_EQ(mon.check(s, omega, omega) & pr::kFaultAngleSensor, 0U);
+  EXPECT_NE(mon.check_slow(s, omega, omega, map) & pr::kFaultAngleSensor, 0U);
+  EXPECT_TRUE(mon.flowmeter_failed());
+  // at rest a frozen angle is not judged; 20 L/min metered with the rotor at rest is
+  // implausible from the second tick on (one tick of persistence)
+  fa::FaultMonitor rest;
+  rest.configure(lim, 0U);
+  rest.restart(s);
+  EXPECT_EQ(rest.check(s, 0.0F, 0.0F), 0U);
+  EXPECT_EQ(rest.check_slow(s, 0.0F, 0.0F, map), 0U);
+  EXPECT_FALSE(rest.flowmeter_failed());
+  for (int k = 0; k < 5; ++k) EXPECT_EQ(rest.check_slow(s, 0.0F, 0.0F, map) & pr::kFaultAngleSensor, 0U);
+  EXPECT_TRUE(rest.flowmeter_failed());
+}
