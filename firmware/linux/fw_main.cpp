@@ -130,6 +130,7 @@ int main(int argc, char** argv) {
   int cpu = -1, priority = 0;
   std::int64_t watchdog_ms = 1000;
   std::int64_t hang_at_frame = -1;
+  double overspeed_rpm = 0.0;
   CLI::App cli{std::string("The firmware on the Linux HAL: reacts to frames on BUS.\n  BUS: ") +
                    fuelpump::hal::kBusSpecSyntax,
                "fuelpump-fw"};
@@ -148,6 +149,10 @@ int main(int argc, char** argv) {
   cli.add_option("--sat-log", sat_log, "with --arith fixed: write the per-stage arithmetic events at exit (CSV)");
   cli.add_option("--watchdog-ms", watchdog_ms, "stalled control loop: PWM off and exit 5 after MS (default 1000, 0 off)")
       ->check(CLI::Range(std::int64_t{0}, std::int64_t{60000}));
+  cli.add_option("--overspeed-rpm", overspeed_rpm,
+                 "tests only: the overspeed trip in rpm instead of 9000 (the plant cannot reach 9000 rpm)")
+      ->check(CLI::Range(100.0, 20000.0))
+      ->group("Tests only");
   cli.add_option("--test-hang-at-frame", hang_at_frame, "tests only: the control loop hangs on SensorFrame N")
       ->check(CLI::Range(std::int64_t{0}, std::int64_t{0xFFFFFFFF}))
       ->group("Tests only");
@@ -191,6 +196,7 @@ int main(int argc, char** argv) {
   fa::AppConfig cfg;
   cfg.drive.preview = fuelpump::core::generated::kPreviewGainsDefault;
   cfg.arith = arith == "fixed" ? fa::Arith::kFixed : fa::Arith::kFloat;
+  if (overspeed_rpm > 0.0) cfg.limits.overspeed_rad_s = fa::rad_s_from_rpm(overspeed_rpm);
   fa::HilIoLink app;  // the one application, behind this board's HIL I/O link
   app.configure(cfg);
   BusOutbox outbox(*bus);

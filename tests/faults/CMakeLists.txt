@@ -24,14 +24,16 @@ target_link_libraries(fault_open_phase_trace PRIVATE fuelpump_closed_loop fuelpu
 add_executable(hil_fault_check hil_fault_check.cpp)
 target_include_directories(hil_fault_check PRIVATE ${PROJECT_SOURCE_DIR}/tools/sim)
 target_link_libraries(hil_fault_check PRIVATE fuelpump_closed_loop fuelpump_app fuelpump_hal_linux fuelpump_cli fuelpump_warnings)
-set(fault_port 16200)  # 16 rows: 16200-16350 (the ports 15320-15410 below are taken)
+set(fault_port 16200)  # 17 rows: 16200-16360 (the ports 15320-15410 below are taken)
 set(sc ${PROJECT_SOURCE_DIR}/tools/scenarios)
 set(tc ${CMAKE_CURRENT_SOURCE_DIR}/scenarios)
 # One row per fault of the README table that a scenario can inject (the table's
 # detection time as the limit; arith: the firmware core's, fuelpump-sim's alike).
-# Rows with a 8th field: the HIL run's mean flow error over the scenario's window
-# at most that (open phase: from 50 ms after the fault, issue 11's <= 1 %).
-#     name                  scenario                              bit    reaction recovery max_detect_ms arith [max_err_pct]
+# Fields after the 7th go to hil_fault_lockstep.sh as they are: --max-mean-err-pct X,
+# the HIL run's mean flow error over the scenario's window at most X (open phase: from
+# 50 ms after the fault, issue 11's <= 1 %); --overspeed-rpm N, the firmware's trip
+# (the plant cannot reach 9000 rpm: the onset is the rotor passing N, in process).
+#     name                  scenario                              bit    reaction recovery max_detect_ms arith [options]
 foreach(row
     "overcurrent;${tc}/faults_overcurrent.toml;0x4;stop;latched;0.05;float"
     "current_offset;${sc}/faults_current_offset.toml;0x800;stop;latched;0.45;float"
@@ -47,8 +49,9 @@ foreach(row
     "flowmeter_stuck;${sc}/faults_flowmeter_stuck.toml;0x2000;carry_on;none;10.45;float"
     "flowmeter_bias;${tc}/faults_flowmeter_bias.toml;0x2000;carry_on;none;22.95;float"
     "flowmeter_range;${tc}/faults_flowmeter_range.toml;0x2000;carry_on;none;0.45;float"
-    "open_phase;${sc}/faults_open_phase.toml;0x4000;carry_on;none;3.95;float;1.0"
-    "open_phase_fixed;${sc}/faults_open_phase.toml;0x4000;carry_on;none;3.95;fixed;1.0")
+    "open_phase;${sc}/faults_open_phase.toml;0x4000;carry_on;none;3.95;float;--max-mean-err-pct;1.0"
+    "open_phase_fixed;${sc}/faults_open_phase.toml;0x4000;carry_on;none;3.95;fixed;--max-mean-err-pct;1.0"
+    "overspeed;${tc}/faults_overspeed.toml;0x20;stop;latched;0.05;float;--overspeed-rpm;4500")
   list(GET row 0 name)
   list(GET row 1 scenario)
   list(GET row 2 bit)
@@ -59,8 +62,7 @@ foreach(row
   set(extra "")
   list(LENGTH row fields)
   if(fields GREATER 7)
-    list(GET row 7 max_err)
-    set(extra --max-mean-err-pct ${max_err})
+    list(SUBLIST row 7 -1 extra)
   endif()
   add_test(NAME faults.hil_lockstep_${name}
     COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_fault_lockstep.sh ${PROJECT_SOURCE_DIR}/tools/hil

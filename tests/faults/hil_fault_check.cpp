@@ -22,10 +22,13 @@
 // Exit 0 when all hold, 1 with the first difference, 2 on a bad input.
 //   hil_fault_check --scenario F --bus-log FILE --bit HEX --reaction stop|carry_on
 //                   --recovery latched|self|none --max-detect-ms X [--arith float|fixed]
+//                   [--overspeed-rpm N]   (the firmware's trip as tools/hil --overspeed-rpm set it)
+#include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -46,15 +49,21 @@ constexpr std::uint64_t kTelemetryEveryFrames = 200;  // TelemetryFaults every 1
 struct InProcess {
   std::vector<bool> enabled;      // per period: the duties were on
   std::int64_t detected = -1;     // first period whose fault flags carry the bit
+  std::int64_t speed_over = -1;   // the period in which the true rotor speed passes the overspeed trip
 };
 
-InProcess run_in_process(const fs::Scenario& sc, std::uint32_t bit, fuelpump::app::Arith arith) {
+InProcess run_in_process(const fs::Scenario& sc, std::uint32_t bit, fuelpump::app::Arith arith, double overspeed_rpm) {
   InProcess ip;
   fs::RunOptions opt;
   opt.arith = arith;
+  if (overspeed_rpm > 0.0) opt.overspeed_rad_s = fuelpump::app::rad_s_from_rpm(overspeed_rpm);
+  const double trip = static_cast<double>(opt.overspeed_rad_s);
   opt.keep_rows = false;
-  opt.on_period = [&](const fuelpump::app::FirmwareApp& fw, const fuelpump::plant::Plant&) {
-    if (ip.detected < 0 && (fw.fault_flags() & bit) != 0U) ip.detected = static_cast<std::int64_t>(ip.enabled.size());
+  opt.on_period = [&](const fuelpump::app::FirmwareApp& fw, const fuelpump::plant::Plant& plant) {
+    const auto k = static_cast<std::int64_t>(ip.enabled.size());
+    // the first sample beyond the trip is k: the rotor passed it during period k - 1
+    if (ip.speed_over < 0 && std::abs(plant.state().omega_m_rad_s) > trip) ip.speed_over = k > 0 ? k - 1 : 0;
+    if (ip.detected < 0 && (fw.fault_flags() & bit) != 0U) ip.detected = k;
     ip.enabled.push_back(fw.last_step_ran());
   };
   (void)fs::run_closed_loop(sc, opt);
@@ -136,6 +145,9 @@ int main(int argc, char** argv) {
   std::string arith = "float";
   app.add_option("--arith", arith, "the firmware core's arithmetic of the HIL run: float (default) or fixed")
       ->check(CLI::IsMember({"float", "fixed"}));
+  double overspeed_rpm = 0.0;
+  app.add_option("--overspeed-rpm", overspeed_rpm, "the HIL firmware's overspeed trip (tools/hil --overspeed-rpm)")
+      ->check(fuelpump::cli::finite_range(100.0, 20000.0));
   bool realtime = false;
   app.add_flag("--realtime", realtime,
                "a real-time run: no period-by-period comparison (the firmware may skip frames); on the bus alone: "
@@ -156,13 +168,29 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "hil_fault_check: %s\n", e.what());
     return 2;
   }
-  if (sc.faults.empty()) {
-    std::fprintf(stderr, "hil_fault_check: %s has no [[faults]]\n", scenario_file.c_str());
+  const fuelpump::app::Arith core_arith = arith == "fixed" ? fuelpump::app::Arith::kFixed : fuelpump::app::Arith::kFloat;
+  std::optional<InProcess> in_process;
+  std::int64_t fault_frame = 0;
+  if (!sc.faults.empty()) {
+    double at_s = sc.faults.front().at_s;
+    for (const auto& f : sc.faults) at_s = std::min(at_s, f.at_s);
+    fault_frame = static_cast<std::int64_t>(std::ceil(at_s / kPwmPeriod_s - 1e-9));
+  } else if (overspeed_rpm > 0.0 && !realtime) {
+    // An overspeed is not injected: its onset is the period in which the true rotor
+    // speed (the plant's, in process) passes the trip (the sample at its end is the
+    // first beyond it); the detection time then includes the speed estimate's lag
+    // (the observer's estimate is a prediction: it may see the crossing that period).
+    in_process = run_in_process(sc, bit, core_arith, overspeed_rpm);
+    if (in_process->speed_over < 0) {
+      std::printf("FAIL: the rotor never passed the %.1f rpm trip in process\n", overspeed_rpm);
+      return 1;
+    }
+    fault_frame = in_process->speed_over;
+  } else {
+    std::fprintf(stderr, "hil_fault_check: %s has no [[faults]] (and no --overspeed-rpm in lockstep)\n",
+                 scenario_file.c_str());
     return 2;
   }
-  double at_s = sc.faults.front().at_s;
-  for (const auto& f : sc.faults) at_s = std::min(at_s, f.at_s);
-  const auto fault_frame = static_cast<std::int64_t>(std::ceil(at_s / kPwmPeriod_s - 1e-9));
 
   OnBus b;
   std::string err;
@@ -211,8 +239,7 @@ int main(int argc, char** argv) {
                 failures == 0 ? "raised, reacted and held as the fault table says" : "FAILED");
     return failures == 0 ? 0 : 1;
   }
-  const InProcess ip =
-      run_in_process(sc, bit, arith == "fixed" ? fuelpump::app::Arith::kFixed : fuelpump::app::Arith::kFloat);
+  const InProcess ip = in_process ? *in_process : run_in_process(sc, bit, core_arith, overspeed_rpm);
   // every SensorFrame answered once, and as many answers as in-process periods
   if (b.repeated_answers != 0U) fail(std::to_string(b.repeated_answers) + " SensorFrames answered twice");
   if (b.enabled.size() != ip.enabled.size()) {

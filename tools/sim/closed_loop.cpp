@@ -252,6 +252,7 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
   app::AppConfig ac;
   ac.drive = cfg;
   ac.arith = opt.arith;
+  ac.limits.overspeed_rad_s = opt.overspeed_rad_s;
   app::FirmwareApp fw;
   fw.configure(ac);
   EngineCommands engine(opt.controller, preview_s);

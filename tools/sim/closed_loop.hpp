@@ -15,6 +15,7 @@
 #include "fuelpump/design/preview_design.hpp"
 #include "fuelpump/plant/plant.hpp"
 #include "metrics.hpp"
+#include "fuelpump/app/sensor_check.hpp"
 #include "fuelpump/app/step_record.hpp"
 #include "fuelpump/rig/plant_record.hpp"
 #include "fuelpump/rig/scenario.hpp"
@@ -46,6 +47,7 @@ struct RunOptions {
   design::DesignSpec design{};           // weights; slow period and preview set from the drive
   core::DriveConfig<Scalar> drive{};     // everything else of the firmware
   plant::PlantParams plant{};            // nominal plant; scenario errors are applied on top
+  float overspeed_rad_s = app::SensorLimits{}.overspeed_rad_s;  // the application's trip (--set overspeed_rpm)
   StepObserver on_step{};
   // Called once per PWM period after the firmware's step, before the plant's
   // (fault tests: the application's state and faults beside the true plant).

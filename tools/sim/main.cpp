@@ -91,6 +91,10 @@ const std::map<std::string, Key>& keys() {
       // From well below the rated 23 A to the current sensors' 500 A range.
       {"current_max_A", {10.0, 500.0, "A", false,
                          [](fs::RunOptions& o, double v) { o.drive.limits.current_max_A = f32(v); }}},
+      // The application's overspeed trip (9000 rpm): lower it to see the trip, the
+      // plant tops out near 7300 rpm at 270 V (README fault table).
+      {"overspeed_rpm", {100.0, 20000.0, "rpm", false,
+                         [](fs::RunOptions& o, double v) { o.overspeed_rad_s = fuelpump::app::rad_s_from_rpm(v); }}},
       {"fw_fraction", {0.5, 1.0, "", false,
                        [](fs::RunOptions& o, double v) { o.drive.limits.fw_voltage_fraction = f32(v); }}},
       {"fw_trim_rate", {0.0, 1e5, "A/(V s)", false,

@@ -27,6 +27,10 @@ struct SensorLimits {
   float overspeed_rad_s = 942.477796F;     // 9000 rpm: 1.5x the rated 6000 rpm
 };
 
+// A speed given in rpm (the tools' --overspeed-rpm and --set overspeed_rpm) as the
+// limit's rad/s: one conversion for every program, so their runs stay bit for bit.
+constexpr float rad_s_from_rpm(double rpm) { return static_cast<float>(rpm * (3.14159265358979323846 / 30.0)); }
+
 constexpr bool within(float x, float lo, float hi) { return x >= lo && x <= hi; }  // false for NaN
 
 // The limits in the form the gate's fast path reads (the same verdicts for every
