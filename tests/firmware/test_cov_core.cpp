@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <random>
 
@@ -309,4 +310,41 @@ TEST(CovSatCounter, TheTotalSaturatesInsteadOfWrapping) {
   EXPECT_EQ(e.total(), UINT32_MAX);
   fx::detail::bump(c.saturated);  // a counter at its maximum stays there
   EXPECT_EQ(c.saturated, UINT32_MAX);
+}
+
+// round_to_int's one-compare fast path gives what the three checks in order give,
+// for every input: the edges of the int32 range (float and double), NaN, infinities,
+// signed zeros, halves, and a stride through every float bit pattern.
+namespace {
+template <typename T>
+std::int32_t round_to_int_checks_in_order(T x) {
+  if (!(x == x)) return 0;
+  if (x >= T(2147483647.0)) return INT32_MAX;
+  if (x <= T(-2147483648.0)) return INT32_MIN;
+  return static_cast<std::int32_t>(x >= T(0) ? x + T(0.5) : x - T(0.5));
+}
+}  // namespace
+
+TEST(CovScalarMath, RoundToIntFastPathEqualsTheChecksInOrder) {
+  for (double x : {2147483647.0, 2147483647.4, 2147483647.5, 2147483647.6, 2147483646.5, 2147483648.0,
+                   -2147483647.4, -2147483647.5, -2147483647.6, -2147483648.0, -2147483648.4, -2147483649.0, 0.5,
+                   -0.5, 1.5, -1.5, 0.0, -0.0, 1e300, -1e300}) {
+    EXPECT_EQ(fc::round_to_int(x), round_to_int_checks_in_order(x)) << x;
+    const float f = static_cast<float>(x);
+    EXPECT_EQ(fc::round_to_int(f), round_to_int_checks_in_order(f)) << f;
+  }
+  for (double x : {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity(),
+                   std::numeric_limits<double>::quiet_NaN()}) {
+    EXPECT_EQ(fc::round_to_int(x), round_to_int_checks_in_order(x));
+    EXPECT_EQ(fc::round_to_int(static_cast<float>(x)), round_to_int_checks_in_order(static_cast<float>(x)));
+  }
+  // every 251st float bit pattern (17 million of them), both signs, NaNs included
+  std::uint64_t differ = 0;
+  for (std::uint64_t b = 0; b <= 0xFFFFFFFFULL; b += 251U) {
+    const auto bits = static_cast<std::uint32_t>(b);
+    float f;
+    std::memcpy(&f, &bits, sizeof f);
+    if (fc::round_to_int(f) != round_to_int_checks_in_order(f)) ++differ;
+  }
+  EXPECT_EQ(differ, 0U);
 }
