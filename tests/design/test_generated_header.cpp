@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "text_compare.hpp"
+
 #include <cstdlib>
 #include <cstring>
 #include <fstream>
@@ -14,28 +16,8 @@ namespace fd = fuelpump::design;
 
 namespace {
 
-std::string read_file(const char* path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-std::string first_difference(const std::string& a, const std::string& b) {
-  std::istringstream sa(a), sb(b);
-  std::string la, lb;
-  int line = 0;
-  while (true) {
-    ++line;
-    const bool ha = static_cast<bool>(std::getline(sa, la));
-    const bool hb = static_cast<bool>(std::getline(sb, lb));
-    if (!ha && !hb) return "identical lines; trailing bytes differ";
-    if (la != lb || ha != hb) {
-      return "line " + std::to_string(line) + ":\n  checked in: " + (ha ? la : "<eof>") +
-             "\n  expected:   " + (hb ? lb : "<eof>");
-    }
-  }
-}
+using fuelpump::design::test::first_difference;
+using fuelpump::design::test::read_file;
 
 bool same_bits(float a, float b) { return std::memcmp(&a, &b, sizeof a) == 0; }
 
