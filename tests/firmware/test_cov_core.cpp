@@ -17,6 +17,7 @@
 #include <limits>
 #include <random>
 
+#include "fixed_test_values.hpp"
 #include "fuelpump/core/drive.hpp"
 #include "fuelpump/core/fixed_drive.hpp"
 #include "fuelpump_preview_gains_default.hpp"
@@ -28,17 +29,8 @@ namespace {
 constexpr double kTf = 50e-6;
 constexpr float kLpm = 1e-3F / 60.0F;
 
-template <int F>
-double d(fx::Fixed<F> x) {
-  return fx::to_double(x);
-}
-template <int F>
-fx::Fixed<F> q(double v) {
-  fx::SatCounter c;
-  const fx::Fixed<F> r = fx::from_double<F>(v, c);
-  EXPECT_TRUE(c.clean()) << v;
-  return r;
-}
+using fuelpump::core::fixed::test::d;
+using fuelpump::core::fixed::test::q;
 fc::MotorModel<double> motor_d() {
   const fc::MotorModel<float> f;
   return {f.R_ohm, f.L_H, f.Lz_H, f.psi_Wb, f.J_kgm2, f.B_Nms, f.pole_pairs};

@@ -11,6 +11,7 @@
 #include <random>
 #include <vector>
 
+#include "fixed_test_values.hpp"
 #include "fuelpump/core/drive.hpp"
 #include "fuelpump/core/fixed_drive.hpp"
 #include "fuelpump/core/fixed_drive_float.hpp"
@@ -21,17 +22,8 @@ namespace fx = fuelpump::core::fixed;
 
 namespace {
 
-template <int F>
-double d(fx::Fixed<F> x) {
-  return fx::to_double(x);
-}
-template <int F>
-fx::Fixed<F> q(double v) {
-  fx::SatCounter c;
-  const fx::Fixed<F> r = fx::from_double<F>(v, c);
-  EXPECT_TRUE(c.clean()) << v;
-  return r;
-}
+using fuelpump::core::fixed::test::d;
+using fuelpump::core::fixed::test::q;
 fx::Angle angle_of(double rad) {
   fx::SatCounter c;
   return fx::angle_from_radians(fx::from_double<27>(rad, c));

@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <random>
 
+#include "fixed_test_values.hpp"
 #include "fuelpump/core/drive.hpp"
 #include "fuelpump/core/five_phase.hpp"
 #include "fuelpump/core/fixed_drive.hpp"
@@ -27,17 +28,8 @@ namespace fx = fuelpump::core::fixed;
 
 namespace {
 
-template <int F>
-double d(fx::Fixed<F> x) {
-  return fx::to_double(x);
-}
-template <int F>
-fx::Fixed<F> q(double v) {
-  fx::SatCounter c;
-  const fx::Fixed<F> r = fx::from_double<F>(v, c);
-  EXPECT_TRUE(c.clean()) << v;
-  return r;
-}
+using fuelpump::core::fixed::test::d;
+using fuelpump::core::fixed::test::q;
 double radians(fx::Angle a) { return static_cast<double>(a.turns_u32) * (2.0 * 3.14159265358979323846 / 4294967296.0); }
 
 fc::MotorModel<double> motor_d() {
