@@ -86,11 +86,17 @@ set_tests_properties(faults.fw_watchdog_hung_loop PROPERTIES LABELS "faults;hil"
 # it): the current-sensor offset raised on the bus and the drive held stopped. The
 # limit is 5 ms of simulated time (the table's 0.45 ms counts the frames the
 # firmware sees; in real time it may miss some).
+# Label rt_host, not in the default suite (the presets exclude it, as `budget`): on a
+# host that does not keep real time the check judges the host, not the drive. On this
+# 2-core VM the plant misses 13-39 % of its deadlines in this run and skips 260-509
+# of 4001 periods; in about one run in seven (idle host) the stale samples trip
+# the drive on overcurrent and open phase (fault word 0x4004) before the offset is
+# injected, and the check fails. Run it with `ctest --test-dir build/host -L rt_host`.
 add_test(NAME faults.hil_realtime_current_offset
   COMMAND sh ${CMAKE_CURRENT_SOURCE_DIR}/hil_fault_realtime.sh ${PROJECT_SOURCE_DIR}/tools/hil
           $<TARGET_FILE_DIR:fuelpump-sim> $<TARGET_FILE:hil_fault_check> ${CMAKE_CURRENT_BINARY_DIR}/hil_rt_current_offset
           15330 ${PROJECT_SOURCE_DIR}/tools/scenarios/faults_current_offset.toml 0x800 stop latched 5)
-set_tests_properties(faults.hil_realtime_current_offset PROPERTIES LABELS "faults;hil" TIMEOUT 120 RESOURCE_LOCK hil_udp_ports)
+set_tests_properties(faults.hil_realtime_current_offset PROPERTIES LABELS "faults;hil;rt_host" TIMEOUT 120 RESOURCE_LOCK hil_udp_ports)
 
 # On the emulated MCU (the Cortex-M4F FIL image under QEMU, tools/fil-run, lockstep):
 # the current-sensor offset, checked as over HIL above (bit for bit fuelpump-sim,
