@@ -5,7 +5,7 @@
 // Columns: sensor_counter, then the fields of StepRecord (fuelpump/app/step_record.hpp) in order.
 //
 // StepLogWriter streams it: each row is formatted as the step runs into a fixed
-// stdio buffer (kStepLogBuffer) that goes to the file when full, so memory does
+// stdio buffer (hal::RowLogWriter) that goes to the file when full, so memory does
 // not grow with the run. write_step_log writes rows kept in memory (the FIL
 // bridge) through the same row formatter: the same bytes either way.
 #include <charconv>
@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "fuelpump/app/step_record.hpp"
+#include "fuelpump/hal/row_log_writer.hpp"
 
 namespace fuelpump::fw {
 
@@ -44,50 +45,15 @@ inline bool write_step_row(std::FILE* f, const StepRecord& r) {
   return std::fwrite(line, 1, n, f) == n;
 }
 
-// 1 MiB: about 5000 rows between two write(2) calls.
-inline constexpr std::size_t kStepLogBuffer = std::size_t{1} << 20;
-
-class StepLogWriter {
- public:
-  // Opens path and writes the header; nullptr (and *error) when it cannot.
-  static std::unique_ptr<StepLogWriter> open(const std::string& path, std::string* error) {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    if (f == nullptr) {
-      if (error != nullptr) *error = "cannot write " + path;
-      return nullptr;
-    }
-    std::unique_ptr<StepLogWriter> w(new StepLogWriter(f));
-    if (std::setvbuf(f, w->buffer_.get(), _IOFBF, kStepLogBuffer) != 0 || std::fprintf(f, "%s\n", kStepLogHeader) < 0) {
-      w->ok_ = false;
-    }
-    return w;
-  }
-  ~StepLogWriter() { (void)close(); }
-  StepLogWriter(const StepLogWriter&) = delete;
-  StepLogWriter& operator=(const StepLogWriter&) = delete;
-
-  void write(const StepRecord& r) {
-    if (f_ == nullptr) return;
-    ok_ = write_step_row(f_, r) && ok_;
-    ++rows_;
-  }
-  // Writes what is buffered and closes; false if any write failed.
-  bool close() {
-    if (f_ != nullptr) {
-      ok_ = std::fclose(f_) == 0 && ok_;
-      f_ = nullptr;
-    }
-    return ok_;
-  }
-  std::uint64_t rows() const { return rows_; }
-
- private:
-  explicit StepLogWriter(std::FILE* f) : f_(f), buffer_(new char[kStepLogBuffer]()) {}
-  std::FILE* f_;
-  std::unique_ptr<char[]> buffer_;  // zeroed (touched once: flat RSS); outlives f_: close() runs before it is freed
-  bool ok_ = true;
-  std::uint64_t rows_ = 0;
-};
+// The streamed step log (hal::RowLogWriter: a fixed 1 MiB buffer, about 5000 rows
+// between two write(2) calls).
+using StepLogWriter = hal::RowLogWriter<StepRecord>;
+// Opens path and writes the header; nullptr (and *error) when it cannot.
+inline std::unique_ptr<StepLogWriter> open_step_log(const std::string& path, std::string* error) {
+  return StepLogWriter::open(
+      path, kStepLogHeader, [](std::FILE* f, std::uint64_t, const StepRecord& r) { return write_step_row(f, r); },
+      error);
+}
 
 inline bool write_step_log(const std::string& path, const std::vector<StepRecord>& rows) {
   std::FILE* f = std::fopen(path.c_str(), "w");

@@ -186,7 +186,7 @@ int main(int argc, char** argv) {
   std::unique_ptr<fuelpump::fw::StepLogWriter> steps;
   if (!step_log.empty()) {
     std::string err;
-    steps = fuelpump::fw::StepLogWriter::open(step_log, &err);
+    steps = fuelpump::fw::open_step_log(step_log, &err);
     if (!steps) {
       std::fprintf(stderr, "fuelpump-fw: %s\n", err.c_str());
       return 1;

@@ -137,7 +137,7 @@ int plant_bus_main(int argc, char** argv) {
   if (cpu >= 0 || priority > 0) rts = fuelpump::rt::setup_process_thread("fuelpump-plant", cpu, priority);
   std::unique_ptr<rig::PlantLogWriter> rows;
   if (!log_file.empty()) {
-    rows = rig::PlantLogWriter::open(log_file);
+    rows = rig::open_plant_log(log_file);
     if (!rows) {
       std::fprintf(stderr, "fuelpump-plant: cannot write %s\n", log_file.c_str());
       return 1;

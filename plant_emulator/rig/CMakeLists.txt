@@ -7,7 +7,7 @@ find_package(tomlplusplus REQUIRED)
 add_library(fuelpump_rig STATIC src/scenario.cpp)
 target_include_directories(fuelpump_rig PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # The FuelCommand frame's flow range (hal/protocol messages.hpp) bounds every scenario flow.
-target_link_libraries(fuelpump_rig PUBLIC fuelpump_plant PRIVATE fuelpump_warnings tomlplusplus::tomlplusplus
+target_link_libraries(fuelpump_rig PUBLIC fuelpump_plant fuelpump_hal_linux PRIVATE fuelpump_warnings tomlplusplus::tomlplusplus
   fuelpump_protocol)
 target_compile_features(fuelpump_rig PUBLIC cxx_std_17)
 # Default folder of the shipped scenarios for host builds; FUELPUMP_SCENARIO_DIR

@@ -229,10 +229,10 @@ TEST(StreamedStepLog, SameBytesAsWriteStepLogAndOnDiskBeforeTheEnd) {
   const auto rows = step_rows(30000);
   const fs::path a = temp_path("steps_streamed.csv"), b = temp_path("steps_whole.csv");
   std::string err;
-  auto w = fuelpump::fw::StepLogWriter::open(a.string(), &err);
+  auto w = fuelpump::fw::open_step_log(a.string(), &err);
   ASSERT_TRUE(w) << err;
   for (const auto& r : rows) w->write(r);
-  EXPECT_GT(fs::file_size(a), 2 * fuelpump::fw::kStepLogBuffer);  // streamed: most of it written already
+  EXPECT_GT(fs::file_size(a), 2 * fuelpump::fw::StepLogWriter::kBuffer);  // streamed: most of it written already
   EXPECT_TRUE(w->close());
   EXPECT_EQ(w->rows(), rows.size());
   ASSERT_TRUE(fuelpump::fw::write_step_log(b.string(), rows));
@@ -243,7 +243,7 @@ TEST(StreamedStepLog, SameBytesAsWriteStepLogAndOnDiskBeforeTheEnd) {
 
 TEST(StreamedStepLog, AnUnwritablePathIsAClearError) {
   std::string err;
-  EXPECT_FALSE(fuelpump::fw::StepLogWriter::open("/nonexistent-dir/steps.csv", &err));
+  EXPECT_FALSE(fuelpump::fw::open_step_log("/nonexistent-dir/steps.csv", &err));
   EXPECT_NE(err.find("cannot write /nonexistent-dir/steps.csv"), std::string::npos) << err;
 }
 
@@ -253,7 +253,7 @@ TEST(StreamedPlantLog, SameBytesAsWritePlantLogAndOnDiskBeforeTheEnd) {
   std::uniform_real_distribution<double> u(-1e3, 1e3);
   for (auto& r : rows) r = {u(rng), u(rng) * 1e-6, u(rng) * 1e-6, u(rng), u(rng), u(rng), u(rng), u(rng), u(rng) * 1e4, u(rng), u(rng)};
   const fs::path a = temp_path("plant_streamed.csv"), b = temp_path("plant_whole.csv");
-  auto w = fuelpump::rig::PlantLogWriter::open(a.string());
+  auto w = fuelpump::rig::open_plant_log(a.string());
   ASSERT_TRUE(w);
   for (const auto& r : rows) w->write(r);
   EXPECT_GT(fs::file_size(a), 2 * fuelpump::rig::PlantLogWriter::kBuffer);

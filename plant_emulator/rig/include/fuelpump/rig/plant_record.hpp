@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "fuelpump/hal/row_log_writer.hpp"
 #include "fuelpump/plant/plant.hpp"
 
 namespace fuelpump::rig {
@@ -62,46 +63,12 @@ inline bool write_plant_log(const std::string& path, const std::vector<PlantReco
   return std::fclose(f) == 0 && ok;
 }
 
-// plant.csv streamed: each row is formatted as the period runs into a fixed stdio
-// buffer (1 MiB, about 4000 rows) that goes to the file when full, so memory does
-// not grow with the run; the same bytes as write_plant_log.
-class PlantLogWriter {
- public:
-  static constexpr std::size_t kBuffer = std::size_t{1} << 20;
-  // Opens path and writes the header; nullptr when it cannot be opened.
-  static std::unique_ptr<PlantLogWriter> open(const std::string& path) {
-    std::FILE* f = std::fopen(path.c_str(), "w");
-    if (f == nullptr) return nullptr;
-    std::unique_ptr<PlantLogWriter> w(new PlantLogWriter(f));
-    if (std::setvbuf(f, w->buffer_.get(), _IOFBF, kBuffer) != 0 || std::fprintf(f, "%s\n", kPlantLogHeader) < 0) {
-      w->ok_ = false;
-    }
-    return w;
-  }
-  ~PlantLogWriter() { (void)close(); }
-  PlantLogWriter(const PlantLogWriter&) = delete;
-  PlantLogWriter& operator=(const PlantLogWriter&) = delete;
-  void write(const PlantRecord& r) {
-    if (f_ == nullptr) return;
-    ok_ = write_plant_row(f_, rows_, r) && ok_;
-    ++rows_;
-  }
-  // Writes what is buffered and closes; false if any write failed.
-  bool close() {
-    if (f_ != nullptr) {
-      ok_ = std::fclose(f_) == 0 && ok_;
-      f_ = nullptr;
-    }
-    return ok_;
-  }
-  std::uint64_t rows() const { return rows_; }
-
- private:
-  explicit PlantLogWriter(std::FILE* f) : f_(f), buffer_(new char[kBuffer]()) {}
-  std::FILE* f_;
-  std::unique_ptr<char[]> buffer_;  // zeroed (touched once: flat RSS); outlives f_
-  bool ok_ = true;
-  std::uint64_t rows_ = 0;
-};
+// plant.csv streamed (hal::RowLogWriter: a fixed buffer, memory flat over the run);
+// the same bytes as write_plant_log.
+using PlantLogWriter = hal::RowLogWriter<PlantRecord>;
+// Opens path and writes the header; nullptr when it cannot be opened.
+inline std::unique_ptr<PlantLogWriter> open_plant_log(const std::string& path) {
+  return PlantLogWriter::open(path, kPlantLogHeader, write_plant_row);
+}
 
 }  // namespace fuelpump::rig
