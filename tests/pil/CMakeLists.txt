@@ -73,6 +73,14 @@ foreach(ctrl IN ITEMS pi smc pasmc)
     TIMEOUT 300)
   target_link_libraries(pil_trace_drive_${ctrl} PRIVATE fuelpump_closed_loop)
 endforeach()
+# Every trace generator parses its command line with parse_generator_args
+# (tools/pil/include/fuelpump/pil/host_trace_io.hpp): a step count that is not a whole
+# number in [1, 1e9] is refused with status 2 (before, "0" ran a scenario of 2^64 - 1 steps).
+add_test(NAME pil.trace_generator_refuses_bad_steps
+  COMMAND sh -c "for n in 0 12x -5 99999999999 ''; do $0 \"$1/t.bin\" \"$n\" 2>/dev/null; rc=$?; \
+[ $rc -eq 2 ] || { echo \"steps '$n': status $rc, not 2\"; exit 1; }; done; echo ok"
+    $<TARGET_FILE:pil_trace_drive_pasmc> ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(pil.trace_generator_refuses_bad_steps PROPERTIES LABELS pil)
 
 # The fixed-point drive (FixedDrive::step), one PIL test per controller: raw integer
 # records, the trace from fuelpump-sim --arith fixed over the same scenario. Integer-only

@@ -49,11 +49,9 @@ void put_frame(pa::AppInput& in, const fuelpump::hal::CanFrame& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: %s <trace file> <steps>\n", argv[0]);
-    return 2;
-  }
-  const std::uint64_t steps = std::strtoull(argv[2], nullptr, 10);
+  const char* trace_path = nullptr;
+  std::uint64_t steps = 0;
+  if (!fuelpump::pil::parse_generator_args(argc, argv, trace_path, steps)) return 2;
   try {
     fs::Scenario sc = fs::load_scenario(fs::scenario_dir() + "/pil_trace.toml");
     fs::RunOptions opt;
@@ -75,7 +73,7 @@ int main(int argc, char** argv) {
       throw std::runtime_error("the trace's clock would not fit 32 bits");
     }
 
-    fuelpump::pil::InputTraceWriter<pa::AppInput> trace(argv[1], steps);
+    fuelpump::pil::InputTraceWriter<pa::AppInput> trace(trace_path, steps);
     fuelpump::pil::PilKernel& kernel = fuelpump::pil::pil_kernel();
     kernel.reset();
     std::uint64_t k = 0;  // period

@@ -24,16 +24,14 @@ namespace fx = fuelpump::core::fixed;
 namespace pa = fuelpump::pil::arith_drive_fixed;
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: %s <trace file> <steps>\n", argv[0]);
-    return 2;
-  }
-  const std::uint64_t steps = std::strtoull(argv[2], nullptr, 10);
+  const char* trace_path = nullptr;
+  std::uint64_t steps = 0;
+  if (!fuelpump::pil::parse_generator_args(argc, argv, trace_path, steps)) return 2;
   try {
     fs::Scenario sc = fs::load_scenario(fs::scenario_dir() + "/pil_trace.toml");
     const double period_s = 50e-6;
     sc.duration_s = static_cast<double>(steps - 1) * period_s;  // run rows = steps
-    fuelpump::pil::InputTraceWriter<pa::ArithDriveInput> trace(argv[1], steps);
+    fuelpump::pil::InputTraceWriter<pa::ArithDriveInput> trace(trace_path, steps);
     fuelpump::pil::PilKernel& kernel = fuelpump::pil::pil_kernel();
     kernel.reset();
     fs::RunOptions opt;
@@ -68,7 +66,7 @@ int main(int argc, char** argv) {
       ref.step(fs_, fc::DriveCommand<float>{in.flow_at_horizon_m3_s, in.enable != 0U}, r);
       if (std::memcmp(k.duty, out.duty, sizeof k.duty) != 0) ++vs_sim;
       if (std::memcmp(k.duty, r.duty, sizeof k.duty) != 0) ++vs_ref;
-      enabled += (k.flags & pa::kFlagEnabled) != 0U ? 1U : 0U;
+      enabled += (k.flags & fuelpump::pil::kFlagEnabled) != 0U ? 1U : 0U;
     };
     fs::run_closed_loop(sc, opt);
     if (written != steps || !trace.finish()) {

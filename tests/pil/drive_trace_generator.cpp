@@ -19,16 +19,14 @@ namespace fs = fuelpump::sim;
 namespace pd = fuelpump::pil::drive;
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: %s <trace file> <steps>\n", argv[0]);
-    return 2;
-  }
-  const std::uint64_t steps = std::strtoull(argv[2], nullptr, 10);
+  const char* trace_path = nullptr;
+  std::uint64_t steps = 0;
+  if (!fuelpump::pil::parse_generator_args(argc, argv, trace_path, steps)) return 2;
   try {
     fs::Scenario sc = fs::load_scenario(fs::scenario_dir() + "/pil_trace.toml");
     const double period_s = 50e-6;
     sc.duration_s = static_cast<double>(steps - 1) * period_s;  // run rows = steps
-    fuelpump::pil::InputTraceWriter<pd::DriveInput> trace(argv[1], steps);
+    fuelpump::pil::InputTraceWriter<pd::DriveInput> trace(trace_path, steps);
     fuelpump::pil::PilKernel& kernel = fuelpump::pil::pil_kernel();
     kernel.reset();
     std::uint64_t written = 0;

@@ -63,12 +63,10 @@ double iq_reference_A(std::uint64_t segment) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 3) {
-    std::fprintf(stderr, "usage: %s <trace file> <steps>\n", argv[0]);
-    return 2;
-  }
-  const std::uint64_t steps = std::strtoull(argv[2], nullptr, 10);
-  fuelpump::pil::InputTraceWriter<ProbeInput> trace(argv[1], steps);
+  const char* trace_path = nullptr;
+  std::uint64_t steps = 0;
+  if (!fuelpump::pil::parse_generator_args(argc, argv, trace_path, steps)) return 2;
+  fuelpump::pil::InputTraceWriter<ProbeInput> trace(trace_path, steps);
   fuelpump::pil::PilKernel& kernel = fuelpump::pil::pil_kernel();
   kernel.reset();
   Pmsm motor;

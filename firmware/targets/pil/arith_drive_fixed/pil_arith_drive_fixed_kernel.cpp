@@ -43,8 +43,7 @@ class ArithDriveFixedKernel final : public TypedPilKernel<ArithDriveFixedKernel,
     out.omega_est_rad_s = fuelpump::core::fixed::bits_float(
         fuelpump::core::fixed::to_float_bits(drive_.fixed_drive().fixed().telemetry().omega_rad_s));
     const fuelpump::core::fixed::FixedDriveTelemetry& t = drive_.fixed_drive().fixed().telemetry();
-    out.flags = (t.voltage_limited ? kFlagVoltageLimited : 0U) | (t.duty_clamped ? kFlagDutyClamped : 0U) |
-                (t.slow_tick ? kFlagSlowTick : 0U) | (o.enable ? kFlagEnabled : 0U);
+    out.flags = drive_flags(t, o.enable);
   }
 
  private:

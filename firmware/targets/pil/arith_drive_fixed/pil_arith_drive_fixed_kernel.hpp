@@ -10,6 +10,8 @@
 // 2 pasmc); gains the checked-in default design, as fuelpump-sim --arith fixed.
 #include <cstdint>
 
+#include "fuelpump/pil/drive_flags.hpp"
+
 namespace fuelpump::pil::arith_drive_fixed {
 
 struct ArithDriveInput {
@@ -23,10 +25,7 @@ struct ArithDriveInput {
 };
 static_assert(sizeof(ArithDriveInput) == 48, "record layout is part of the trace format");
 
-inline constexpr std::uint32_t kFlagVoltageLimited = 1U << 0;
-inline constexpr std::uint32_t kFlagDutyClamped = 1U << 1;
-inline constexpr std::uint32_t kFlagSlowTick = 1U << 2;
-inline constexpr std::uint32_t kFlagEnabled = 1U << 3;
+// flags: fuelpump/pil/drive_flags.hpp
 
 // Python struct "<7fI"; flags is field 7.
 struct ArithDriveOutput {

@@ -51,8 +51,7 @@ class DriveKernel final : public TypedPilKernel<DriveKernel, DriveInput, DriveOu
     out.id_ref_A = t.id_ref_A;
     out.omega_est_rad_s = t.omega_rad_s;
     out.accel_est_rad_s2 = t.accel_rad_s2;
-    out.flags = (t.voltage_limited ? kFlagVoltageLimited : 0U) | (t.duty_clamped ? kFlagDutyClamped : 0U) |
-                (t.slow_tick ? kFlagSlowTick : 0U) | (enabled_ ? kFlagEnabled : 0U);
+    out.flags = drive_flags(t, enabled_);
   }
 
  private:

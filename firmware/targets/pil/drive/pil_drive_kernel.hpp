@@ -5,6 +5,8 @@
 // defaults of DriveConfig, i.e. exactly what fuelpump-sim runs.
 #include <cstdint>
 
+#include "fuelpump/pil/drive_flags.hpp"
+
 namespace fuelpump::pil::drive {
 
 struct DriveInput {
@@ -18,10 +20,7 @@ struct DriveInput {
 };
 static_assert(sizeof(DriveInput) == 48, "record layout is part of the trace format");
 
-inline constexpr std::uint32_t kFlagVoltageLimited = 1U << 0;
-inline constexpr std::uint32_t kFlagDutyClamped = 1U << 1;
-inline constexpr std::uint32_t kFlagSlowTick = 1U << 2;
-inline constexpr std::uint32_t kFlagEnabled = 1U << 3;
+// flags: fuelpump/pil/drive_flags.hpp
 
 struct DriveOutput {
   float duty[6];

@@ -54,8 +54,7 @@ class DriveFixedKernel final : public TypedPilKernel<DriveFixedKernel, DriveFixe
     out.id_ref_q24 = t.id_ref_A.raw();
     out.omega_est_q20 = t.omega_rad_s.raw();
     out.accel_est_q15 = t.accel_rad_s2.raw();
-    out.flags = (t.voltage_limited ? kFlagVoltageLimited : 0U) | (t.duty_clamped ? kFlagDutyClamped : 0U) |
-                (t.slow_tick ? kFlagSlowTick : 0U) | (enabled_ ? kFlagEnabled : 0U);
+    out.flags = drive_flags(t, enabled_);
     const std::uint64_t events = drive_.counters().total();
     out.arithmetic_events = events > 0xFFFFFFFFU ? 0xFFFFFFFFU : static_cast<std::uint32_t>(events);
   }

@@ -8,6 +8,8 @@
 // --arith fixed runs them.
 #include <cstdint>
 
+#include "fuelpump/pil/drive_flags.hpp"
+
 namespace fuelpump::pil::drive_fixed {
 
 struct DriveFixedInput {
@@ -21,10 +23,7 @@ struct DriveFixedInput {
 };
 static_assert(sizeof(DriveFixedInput) == 48, "record layout is part of the trace format");
 
-inline constexpr std::uint32_t kFlagVoltageLimited = 1U << 0;
-inline constexpr std::uint32_t kFlagDutyClamped = 1U << 1;
-inline constexpr std::uint32_t kFlagSlowTick = 1U << 2;
-inline constexpr std::uint32_t kFlagEnabled = 1U << 3;
+// flags: fuelpump/pil/drive_flags.hpp
 
 struct DriveFixedOutput {
   std::int32_t duty_q30[6];

@@ -62,23 +62,16 @@ class OpenPhaseKernel final : public TypedPilKernel<OpenPhaseKernel, OpenPhaseIn
 
   // Outside the measured window (kernel.hpp): the comparison's extra fields.
   void record_typed(OpenPhaseOutput& out) const {
-    bool voltage_limited = false, duty_clamped = false, slow_tick = false;
     if constexpr (kFixed) {
       const fx::FixedDriveTelemetry& t = drive_.fixed_drive().fixed().telemetry();
       out.omega_est_rad_s = fx::bits_float(fx::to_float_bits(t.omega_rad_s));
-      voltage_limited = t.voltage_limited;
-      duty_clamped = t.duty_clamped;
-      slow_tick = t.slow_tick;
+      out.flags = drive_flags(t, enabled_);
     } else {
       const fc::DriveTelemetry<float>& t = drive_.telemetry();
       out.omega_est_rad_s = t.omega_rad_s;
-      voltage_limited = t.voltage_limited;
-      duty_clamped = t.duty_clamped;
-      slow_tick = t.slow_tick;
+      out.flags = drive_flags(t, enabled_);
     }
     out.open_phase = drive_.open_phase();
-    out.flags = (voltage_limited ? kFlagVoltageLimited : 0U) | (duty_clamped ? kFlagDutyClamped : 0U) |
-                (slow_tick ? kFlagSlowTick : 0U) | (enabled_ ? kFlagEnabled : 0U);
   }
 
  private:

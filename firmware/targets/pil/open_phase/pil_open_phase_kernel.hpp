@@ -11,6 +11,8 @@
 // 1 smc, 2 pasmc); gains the checked-in default design, as fuelpump-sim runs them.
 #include <cstdint>
 
+#include "fuelpump/pil/drive_flags.hpp"
+
 namespace fuelpump::pil::open_phase {
 
 struct OpenPhaseInput {
@@ -25,10 +27,7 @@ struct OpenPhaseInput {
 };
 static_assert(sizeof(OpenPhaseInput) == 52, "record layout is part of the trace format");
 
-inline constexpr std::uint32_t kFlagVoltageLimited = 1U << 0;
-inline constexpr std::uint32_t kFlagDutyClamped = 1U << 1;
-inline constexpr std::uint32_t kFlagSlowTick = 1U << 2;
-inline constexpr std::uint32_t kFlagEnabled = 1U << 3;
+// flags: fuelpump/pil/drive_flags.hpp
 
 // Python struct "<7fiI"; flags is field 8.
 struct OpenPhaseOutput {

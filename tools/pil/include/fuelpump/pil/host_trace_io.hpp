@@ -4,10 +4,31 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 
 #include "fuelpump/pil/trace_format.hpp"
 
 namespace fuelpump::pil {
+
+// The command line of every trace generator: `<trace file> <steps>`, steps a whole
+// number in [1, 1e9]. False (usage or the reason printed, the caller exits 2) otherwise.
+inline bool parse_generator_args(int argc, char** argv, const char*& path, std::uint64_t& steps) {
+  if (argc != 3) {
+    std::fprintf(stderr, "usage: %s <trace file> <steps>\n", argv[0]);
+    return false;
+  }
+  char* end = nullptr;
+  const char* text = argv[2];
+  const unsigned long long n = text[0] >= '0' && text[0] <= '9' ? std::strtoull(text, &end, 10) : 0ULL;
+  if (end == nullptr || *end != '\0' || n < 1ULL || n > 1000000000ULL) {
+    std::fprintf(stderr, "%s: steps '%s' is not a whole number in [1, 1e9]\n", argv[0], text);
+    return false;
+  }
+  path = argv[1];
+  steps = n;
+  return true;
+}
 
 class HostFile {
  public:
