@@ -53,21 +53,9 @@ class FakeBoardApp : public ::testing::Test {
     s.flowmeter_m3_s = static_cast<float>(20.0 * kLpm);
     return s;
   }
-  void fuel(double lpm, std::uint64_t t) {
-    CanFrame f{};
-    pr::encode(fuelpump::hil::fuel_command_for(lpm * kLpm, 2e-3), fuel_counter, f);
-    fuel_counter = pr::next_alive_counter(fuel_counter);
-    app.on_command(f, t);
-  }
+  void fuel(double lpm, std::uint64_t t) { app.on_command(commands.fuel_lpm(lpm), t); }
   void control(bool enable, std::uint64_t t, bool fault_reset = false) {
-    pr::DriveControl d{};
-    d.enable = enable;
-    d.controller = pr::Controller::kPasmc;
-    d.fault_reset = fault_reset;
-    CanFrame f{};
-    pr::encode(d, control_counter, f);
-    control_counter = pr::next_alive_counter(control_counter);
-    app.on_command(f, t);
+    app.on_command(commands.control(enable, false, fault_reset), t);
   }
   bool step(std::uint64_t t, std::uint32_t board_faults = 0) {
     return app.fast_step(sample(t), board_faults, t, board, duties);
@@ -83,8 +71,7 @@ class FakeBoardApp : public ::testing::Test {
   fa::FirmwareApp app;
   FakeBoard board;
   fa::DutyCommand duties{};
-  std::uint8_t fuel_counter = 0;
-  std::uint8_t control_counter = 0;
+  fuelpump::hil::EngineCommands commands;
 };
 
 }  // namespace

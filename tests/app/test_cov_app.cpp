@@ -134,21 +134,9 @@ class CovApp : public ::testing::Test {
     c.arith = arith;
     app.configure(c);
   }
-  void fuel(double lpm, std::uint64_t t) {
-    CanFrame f{};
-    pr::encode(fuelpump::hil::fuel_command_for(lpm * kLpm, 2e-3), fuel_counter, f);
-    fuel_counter = pr::next_alive_counter(fuel_counter);
-    app.on_command(f, t);
-  }
+  void fuel(double lpm, std::uint64_t t) { app.on_command(commands.fuel_lpm(lpm), t); }
   void control(bool enable, std::uint64_t t, bool fault_reset = false) {
-    pr::DriveControl d{};
-    d.enable = enable;
-    d.controller = pr::Controller::kPasmc;
-    d.fault_reset = fault_reset;
-    CanFrame f{};
-    pr::encode(d, control_counter, f);
-    control_counter = pr::next_alive_counter(control_counter);
-    app.on_command(f, t);
+    app.on_command(commands.control(enable, false, fault_reset), t);
   }
   bool step(std::uint64_t t) {
     fc::SensorInputs<float> s = quiet_sample();
@@ -160,8 +148,7 @@ class CovApp : public ::testing::Test {
   fa::FirmwareApp app;
   Board board;
   fa::DutyCommand duties{};
-  std::uint8_t fuel_counter = 0;
-  std::uint8_t control_counter = 0;
+  fuelpump::hil::EngineCommands commands;
 };
 
 }  // namespace

@@ -56,26 +56,11 @@ class App : public ::testing::Test {
     pr::encode(s, f);
     return f;
   }
-  CanFrame fuel(double lpm) {
-    CanFrame f{};
-    pr::encode(fuelpump::hil::fuel_command_for(lpm * kLpm, 2e-3), fuel_counter, f);
-    fuel_counter = pr::next_alive_counter(fuel_counter);
-    return f;
-  }
-  CanFrame control(bool enable, bool lockstep) {
-    pr::DriveControl d{};
-    d.enable = enable;
-    d.controller = pr::Controller::kPasmc;
-    d.lockstep = lockstep;
-    CanFrame f{};
-    pr::encode(d, control_counter, f);
-    control_counter = pr::next_alive_counter(control_counter);
-    return f;
-  }
+  CanFrame fuel(double lpm) { return commands.fuel_lpm(lpm); }
+  CanFrame control(bool enable, bool lockstep) { return commands.control(enable, lockstep); }
   fa::HilIoLink app;  // the application behind the HIL I/O link of the Linux and QEMU boards
   Capture out;
-  std::uint8_t fuel_counter = 0;
-  std::uint8_t control_counter = 0;
+  fuelpump::hil::EngineCommands commands;
 };
 
 }  // namespace
@@ -183,14 +168,7 @@ TEST_F(App, OvercurrentStopsAndStaysLatchedUntilFaultReset) {
   EXPECT_FALSE(app.on_frame(sensor(2), 250, out));
   EXPECT_NE(app.app().state(), pr::DriveState::kRunning);
   // fault reset
-  pr::DriveControl d{};
-  d.enable = true;
-  d.controller = pr::Controller::kPasmc;
-  d.fault_reset = true;
-  CanFrame f{};
-  pr::encode(d, control_counter, f);
-  control_counter = pr::next_alive_counter(control_counter);
-  app.on_frame(f, 300, out);
+  app.on_frame(commands.control(true, false, true), 300, out);
   app.on_frame(fuel(20.0), 310, out);
   EXPECT_TRUE(app.on_frame(sensor(3), 350, out));
   EXPECT_EQ(app.app().state(), pr::DriveState::kRunning);

@@ -53,17 +53,8 @@ class Monitor : public ::testing::Test {
     return s;
   }
   void command(std::uint64_t t, bool reset = false) {
-    pr::DriveControl d{};
-    d.enable = true;
-    d.controller = pr::Controller::kPasmc;
-    d.fault_reset = reset;
-    CanFrame f{};
-    pr::encode(d, control_counter, f);
-    control_counter = pr::next_alive_counter(control_counter);
-    app.on_command(f, t);
-    pr::encode(fuelpump::hil::fuel_command_for(35.0 * kLpm, 2e-3), fuel_counter, f);
-    fuel_counter = pr::next_alive_counter(fuel_counter);
-    app.on_command(f, t);
+    app.on_command(commands.control(true, false, reset), t);
+    app.on_command(commands.fuel_lpm(35.0), t);
   }
   // k0 .. k1 periods, commands every 10 periods; change() alters each sample.
   template <typename F>
@@ -79,8 +70,7 @@ class Monitor : public ::testing::Test {
   Board board;
   fa::DutyCommand duties{};
   double omega = 0.0;
-  std::uint8_t fuel_counter = 0;
-  std::uint8_t control_counter = 0;
+  fuelpump::hil::EngineCommands commands;
 };
 
 auto none = [](fc::SensorInputs<float>&, std::uint64_t) {};

@@ -53,23 +53,9 @@ TEST(HilLinkStop, CommandTimeoutWhileAFrameIsHeldAnswersItOnceAndNeverStepsItAga
   fa::HilIoLink link;
   link.configure(c);
   Capture out;
-  std::uint8_t fuel_counter = 0, control_counter = 0;
-  auto fuel = [&]() {
-    CanFrame f{};
-    pr::encode(fuelpump::hil::fuel_command_for(20.0 * kLpm, 2e-3), fuel_counter, f);
-    fuel_counter = pr::next_alive_counter(fuel_counter);
-    return f;
-  };
-  auto control = [&]() {
-    pr::DriveControl d{};
-    d.enable = true;
-    d.controller = pr::Controller::kPasmc;
-    d.lockstep = true;
-    CanFrame f{};
-    pr::encode(d, control_counter, f);
-    control_counter = pr::next_alive_counter(control_counter);
-    return f;
-  };
+  fuelpump::hil::EngineCommands commands;
+  auto fuel = [&]() { return commands.fuel_lpm(20.0); };
+  auto control = [&]() { return commands.control(true, true); };
   link.on_frame(control(), 0, out);
   link.on_frame(fuel(), 0, out);
   // 99 steps, each slow period's frame released by its FuelCommand

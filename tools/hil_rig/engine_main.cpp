@@ -127,15 +127,14 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   std::signal(SIGINT, on_signal);
 
-  std::uint8_t fuel_counter = 0;
-  std::uint8_t control_counter = 0;
+  fuelpump::hil::EngineCommands commands;  // the two frames' alive counters
   std::uint64_t sent_fuel = 0, telemetry = 0, faults_seen = 0, wide_faults_seen = 0;
   std::uint32_t wide_faults = 0;  // every TelemetryFaults.FaultFlags bit seen
   bool unsendable = false;  // a command the codec would have clamped: stop, never send it
   auto send_fuel = [&](double t_s) {
     const double flow_m3_s = sc.flow_command_m3_s(t_s + horizon_s);
     fh::CanFrame f{};
-    if (!fuelpump::hil::encode_fuel_command(flow_m3_s, horizon_s, fuel_counter, f)) {
+    if (!commands.fuel(flow_m3_s, horizon_s, f)) {
       std::fprintf(stderr,
                    "fuelpump-engine: the demand at t = %.6f s (horizon %.1f ms) is %.3f L/min, outside the "
                    "FuelCommand's range %g-%g L/min: stopping rather than sending a clamped command\n",
@@ -145,7 +144,6 @@ int main(int argc, char** argv) {
       g_stop = 1;
       return;
     }
-    fuel_counter = pr::next_alive_counter(fuel_counter);
     bus.send(f);
     ++sent_fuel;
   };
@@ -155,13 +153,12 @@ int main(int argc, char** argv) {
     c.controller = ctrl;
     c.lockstep = lockstep;
     fh::CanFrame f{};
-    if (!pr::encode(c, control_counter, f)) {
+    if (!commands.control(c, f)) {
       std::fprintf(stderr, "fuelpump-engine: DriveControl does not encode\n");
       unsendable = true;
       g_stop = 1;
       return;
     }
-    control_counter = pr::next_alive_counter(control_counter);
     bus.send(f);
   };
 
