@@ -12,8 +12,11 @@
 //     sample stream;
 //   - lockstep (DriveControl.lockstep): the plant owns time. A SensorFrame is
 //     held, not answered, until the FuelCommand that the engine controller
-//     sends for it has arrived (one at the start, then one per slow-loop
-//     period, sent on the SensorFrame that ends the period); then the drive
+//     sends for it has been accepted (one at the start, then one per slow-loop
+//     period; fuelpump-engine sends each ahead, on the period after the previous
+//     tick, and one that comes early counts until its tick: command_ready()
+//     compares the commands accepted since the start with the slow ticks run);
+//     only a tick whose command has not come holds its frame; then the drive
 //     steps once and answers. If no command comes for lockstep_grace_us of wall
 //     clock, the engine controller is taken as gone: the link stops waiting,
 //     and the E2E timeouts (50 ms of simulated time) make the safe stop, with
