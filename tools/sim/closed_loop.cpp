@@ -33,22 +33,36 @@ core::SensorInputs<Scalar> to_firmware(const plant::SensorSample& s) {
   return in;
 }
 
+MovingAverageOvershoot::MovingAverageOvershoot(const StepSpec& st, double window_s, double period_s)
+    : st_(st),
+      n_(static_cast<std::size_t>(std::max(1L, std::lround(window_s / period_s)))),
+      dir_(st.to_m3_s > st.from_m3_s ? 1.0 : -1.0),
+      size_(std::fabs(st.to_m3_s - st.from_m3_s)) {}
+
+void MovingAverageOvershoot::add(double t_s, double flowmeter_m3_s) {
+  sum_ += flowmeter_m3_s;
+  if (i_ >= n_) {  // the ring is full: the oldest sample (i - n) leaves the sum and its slot
+    sum_ -= ring_[next_];
+    ring_[next_] = flowmeter_m3_s;
+    next_ = next_ + 1 == n_ ? 0 : next_ + 1;
+  } else {
+    ring_.push_back(flowmeter_m3_s);
+  }
+  ++i_;
+  if (i_ < n_ || t_s < st_.at_s || t_s > st_.until_s) return;
+  const double avg = sum_ / static_cast<double>(n_);
+  worst_ = std::fmax(worst_, dir_ * (avg - st_.to_m3_s) / size_ * 100.0);
+}
+
 std::optional<double> moving_average_overshoot_pct(const std::vector<double>& t_s,
                                                    const std::vector<double>& flowmeter_m3_s, const StepSpec& st,
                                                    double window_s, double period_s) {
-  const auto n = static_cast<std::size_t>(std::max(1L, std::lround(window_s / period_s)));
-  const double dir = st.to_m3_s > st.from_m3_s ? 1.0 : -1.0;
-  const double size = std::fabs(st.to_m3_s - st.from_m3_s);
-  double sum = 0.0;
-  double worst = 0.0;
-  for (std::size_t i = 0; i < t_s.size(); ++i) {
-    sum += flowmeter_m3_s[i];
-    if (i >= n) sum -= flowmeter_m3_s[i - n];
-    if (i + 1 < n || t_s[i] < st.at_s || t_s[i] > st.until_s) continue;
-    const double avg = sum / static_cast<double>(n);
-    worst = std::fmax(worst, dir * (avg - st.to_m3_s) / size * 100.0);
-  }
-  return worst;
+  if (t_s.size() != flowmeter_m3_s.size())
+    throw std::invalid_argument("moving_average_overshoot_pct: " + std::to_string(flowmeter_m3_s.size()) +
+                                " flowmeter samples, " + std::to_string(t_s.size()) + " times");
+  MovingAverageOvershoot m(st, window_s, period_s);
+  for (std::size_t i = 0; i < t_s.size(); ++i) m.add(t_s[i], flowmeter_m3_s[i]);
+  return m.result();
 }
 
 std::optional<double> moving_average_overshoot_pct(const std::vector<TraceRow>& rows, const StepSpec& st,
@@ -132,30 +146,36 @@ TraceRow make_row(const PlantRecord& p, const fw::StepRecord& f, double flow_cmd
   return row;
 }
 
-namespace {
-// The metric columns of a row, and the peak current (online).
-void append_metric_columns(Trace& tr, double& max_abs_current_A, const TraceRow& row) {
-  tr.t_s.push_back(row.t_s);
-  tr.flow_shaped_m3_s.push_back(row.flow_shaped_m3_s);
-  tr.flowmeter_m3_s.push_back(row.flowmeter_m3_s);
-  tr.iq_A.push_back(row.iq_A);
-  tr.u_dq_cmd_V.push_back(row.u_dq_cmd_V);
-  tr.u_limit_V.push_back(row.u_limit_V);
-  tr.voltage_limited.push_back(row.voltage_limited);
-  max_abs_current_A = std::fmax(max_abs_current_A, std::hypot(row.id_A, row.iq_A));
-}
-
-void finish_metrics(RunResult& res, const Trace& tr, const Scenario& sc, const plant::PlantParams& pp) {
-  res.metrics = compute_metrics(tr, sc.metrics);
+RunMetrics::RunMetrics(const Scenario& sc, const plant::PlantParams& pp)
+    : acc_(sc.metrics, 1.0 / pp.inverter.f_pwm_Hz) {
   if (sc.metrics.step) {
     const StepSpec& st = *sc.metrics.step;
     const double omega = plant::speed_for_flow_rad_s(pp, st.to_m3_s);
     const double mesh_period_s = 2.0 * kPi / (static_cast<double>(pp.pump.teeth) * omega);
-    res.ripple_free_overshoot_pct =
-        moving_average_overshoot_pct(tr.t_s, tr.flowmeter_m3_s, st, mesh_period_s, 1.0 / pp.inverter.f_pwm_Hz);
+    ripple_.emplace(st, mesh_period_s, 1.0 / pp.inverter.f_pwm_Hz);
   }
 }
-}  // namespace
+
+void RunMetrics::add(double t_s, double flow_shaped_m3_s, double flowmeter_m3_s, double id_A, double iq_A,
+                     double u_dq_cmd_V, double u_limit_V, bool voltage_limited) {
+  acc_.add({t_s, flow_shaped_m3_s, flowmeter_m3_s, iq_A, u_dq_cmd_V, u_limit_V, voltage_limited});
+  if (ripple_) ripple_->add(t_s, flowmeter_m3_s);
+  // The peak of hypot(id, iq), without a hypot in every period: id^2 + iq^2 below
+  // (1 - 1e-9) peak^2 puts |i_dq| more than 5e-10 of the peak below it, far beyond the
+  // few ulps of hypot's and the square's rounding, so hypot could not raise the peak
+  // (fmax of the same values as before). NaN and inf go to hypot, as before.
+  const double sq = id_A * id_A + iq_A * iq_A;
+  if (!(sq < current_sq_gate_)) {
+    max_abs_current_A_ = std::fmax(max_abs_current_A_, std::hypot(id_A, iq_A));
+    current_sq_gate_ = max_abs_current_A_ * max_abs_current_A_ * (1.0 - 1e-9);
+  }
+}
+
+void RunMetrics::finish(RunResult& res) const {
+  res.metrics = acc_.result();
+  if (ripple_) res.ripple_free_overshoot_pct = ripple_->result();
+  res.max_abs_current_A = max_abs_current_A_;
+}
 
 namespace {
 constexpr std::size_t kControlEverySteps = 200;  // DriveControl every 10 ms, as fuelpump-engine sends it
@@ -205,9 +225,9 @@ core::DriveOutput<Scalar> off_output(const app::DutyCommand& d) {
 }  // namespace
 
 void finish_result(RunResult& res, const Scenario& sc, const plant::PlantParams& pp) {
-  Trace tr;
-  for (const TraceRow& row : res.rows) append_metric_columns(tr, res.max_abs_current_A, row);
-  finish_metrics(res, tr, sc, pp);
+  RunMetrics m(sc, pp);
+  for (const TraceRow& row : res.rows) m.add(row);
+  m.finish(res);
 }
 
 plant::PlantParams scenario_plant(const Scenario& sc, const RunOptions& opt, const core::DriveConfig<Scalar>& cfg) {
@@ -267,10 +287,9 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
   NoBus outbox;
   if (opt.trace_csv != nullptr) write_trace_header(*opt.trace_csv);
   if (opt.keep_rows) res.rows.reserve(steps + 1);
-  Trace tr;
-  for (auto* v : {&tr.t_s, &tr.flow_shaped_m3_s, &tr.flowmeter_m3_s, &tr.iq_A, &tr.u_dq_cmd_V, &tr.u_limit_V})
-    v->reserve(steps + 1);
-  tr.voltage_limited.reserve(steps + 1);
+  // a row (the plant's outputs, every telemetry field converted) only for a trace that keeps or writes it
+  const bool rows_wanted = opt.keep_rows || opt.trace_csv != nullptr;
+  RunMetrics metrics(sc, pp);
   for (std::size_t k = 0; k <= steps; ++k) {
     injector.apply(plant);
     const plant::SensorSample s = injector.sample(plant);
@@ -289,12 +308,19 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
     const core::DriveOutput<Scalar> out = fw.last_step_ran() ? fw.last_output() : off_output(duties);
     if (opt.on_step) opt.on_step(in, fw.last_command(), out, fw.drive().telemetry());
     if (opt.on_period) opt.on_period(fw, plant);
-    fuelpump::fw::StepRecord fr = fuelpump::fw::step_record(fw, static_cast<std::uint32_t>(k));
-    for (int i = 0; i < core::kPhases; ++i) fr.duty[i] = out.duty[i];  // what the plant gets, stepped or not
-    const TraceRow row = make_row(plant_record(plant), fr, raw, shaped.value());
-    append_metric_columns(tr, res.max_abs_current_A, row);
-    if (opt.trace_csv != nullptr) write_trace_row(*opt.trace_csv, row, ctrl);
-    if (opt.keep_rows) res.rows.push_back(row);
+    if (rows_wanted) {
+      fuelpump::fw::StepRecord fr = fuelpump::fw::step_record(fw, static_cast<std::uint32_t>(k));
+      for (int i = 0; i < core::kPhases; ++i) fr.duty[i] = out.duty[i];  // what the plant gets, stepped or not
+      const TraceRow row = make_row(plant_record(plant), fr, raw, shaped.value());
+      metrics.add(row);
+      if (opt.trace_csv != nullptr) write_trace_row(*opt.trace_csv, row, ctrl);
+      if (opt.keep_rows) res.rows.push_back(row);
+    } else {  // the fields of the row the metrics read, from where make_row takes them
+      const plant::PlantState& ps = plant.state();
+      const app::ArithDrive& d = fw.drive();
+      metrics.add(ps.t_s, shaped.value(), ps.flowmeter_m3_s, ps.id_A, ps.iq_A, static_cast<double>(d.u_demand_V()),
+                  static_cast<double>(d.u_limit_V()), d.voltage_limited());
+    }
     if (k == steps) break;
     plant::InverterCommand ic;
     for (std::size_t i = 0; i < 6; ++i) ic.duty[i] = static_cast<double>(out.duty[i]);
@@ -314,7 +340,7 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt) {
     res.fixed_counters = fw.drive().fixed_drive().fixed().counters();
     res.fixed_boundary_counter = fw.drive().fixed_drive().boundary_counter();
   }
-  finish_metrics(res, tr, sc, pp);
+  metrics.finish(res);
   return res;
 }
 

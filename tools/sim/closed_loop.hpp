@@ -54,7 +54,9 @@ struct RunOptions {
   std::function<void(const app::FirmwareApp&, const plant::Plant&)> on_period{};
   // Streaming: each row is written here as the run goes (write_trace_csv's format),
   // and with keep_rows = false RunResult::rows stays empty, so memory does not grow
-  // with the run length beyond the few columns the metrics need.
+  // with the run length (the metrics are running sums, RunMetrics). With neither a
+  // trace_csv nor keep_rows no row is built at all: the metrics take the few plant
+  // and firmware fields they need straight from the state.
   std::ostream* trace_csv = nullptr;
   bool keep_rows = true;
 };
@@ -112,7 +114,8 @@ class ShapedReference {
   double pole_;
 };
 
-// Metrics, peak current and ripple-free overshoot of the rows of a run.
+// Metrics, peak current and ripple-free overshoot of the rows of a run (RunMetrics
+// over res.rows: the in-process loop's figures bit for bit).
 void finish_result(RunResult& res, const Scenario& sc, const plant::PlantParams& pp);
 
 // The plant of a scenario: the options' nominal plant with the scenario's errors.
@@ -129,6 +132,50 @@ RunResult run_closed_loop(const Scenario& sc, const RunOptions& opt);
 
 // What the firmware sees of a plant sample: float32, as on the bus.
 core::SensorInputs<Scalar> to_firmware(const plant::SensorSample& s);
+
+// The moving-average overshoot of moving_average_overshoot_pct, one sample at a
+// time: the running sum over a ring of the last window_s / period_s samples (at most
+// as many as were added), the same sums in the same order as over whole columns.
+class MovingAverageOvershoot {
+ public:
+  MovingAverageOvershoot(const StepSpec& st, double window_s, double period_s);
+  void add(double t_s, double flowmeter_m3_s);
+  double result() const { return worst_; }
+
+ private:
+  StepSpec st_;
+  std::size_t n_;  // samples averaged
+  double dir_, size_;
+  std::vector<double> ring_;  // the last min(n_, i) samples
+  std::size_t next_ = 0;      // ring_ index of the oldest sample once it is full
+  std::size_t i_ = 0;         // samples added
+  double sum_ = 0.0;
+  double worst_ = 0.0;
+};
+
+// Metrics, peak current |i_dq| and ripple-free overshoot of a run, one period at a
+// time (what finish_result computes from the rows): the in-process loop adds each
+// period without keeping a column of the run.
+class RunMetrics {
+ public:
+  RunMetrics(const Scenario& sc, const plant::PlantParams& pp);
+  // One period: the plant's time, flowmeter and d/q currents, the shaped reference
+  // and the firmware's voltage telemetry (TraceRow's fields of the same names).
+  void add(double t_s, double flow_shaped_m3_s, double flowmeter_m3_s, double id_A, double iq_A, double u_dq_cmd_V,
+           double u_limit_V, bool voltage_limited);
+  void add(const TraceRow& row) {
+    add(row.t_s, row.flow_shaped_m3_s, row.flowmeter_m3_s, row.id_A, row.iq_A, row.u_dq_cmd_V, row.u_limit_V,
+        row.voltage_limited);
+  }
+  // metrics, ripple_free_overshoot_pct and max_abs_current_A of res.
+  void finish(RunResult& res) const;
+
+ private:
+  MetricsAccumulator acc_;
+  std::optional<MovingAverageOvershoot> ripple_;
+  double max_abs_current_A_ = 0.0;
+  double current_sq_gate_ = -1.0;  // below it a period's |i_dq| cannot raise the peak
+};
 
 // Largest excursion beyond the step target of the flowmeter output averaged
 // over window_s, in % of the step; rows sampled every period_s.

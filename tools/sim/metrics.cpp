@@ -42,34 +42,6 @@ void check_trace(const Trace& tr) {
   }
 }
 
-// Indices [first, last) of the samples with lo <= t <= hi (with a tolerance).
-std::pair<std::size_t, std::size_t> range_of(const std::vector<double>& t, double lo, double hi,
-                                             double tol) {
-  const auto first = std::lower_bound(t.begin(), t.end(), lo - tol);
-  const auto last = std::upper_bound(first, t.end(), hi + tol);
-  return {static_cast<std::size_t>(first - t.begin()), static_cast<std::size_t>(last - t.begin())};
-}
-
-std::optional<double> max_abs(const std::vector<double>& v) {
-  if (v.empty()) return std::nullopt;
-  double m = 0.0;
-  for (double x : v) {
-    if (!std::isfinite(x)) return std::nullopt;
-    m = std::max(m, std::fabs(x));
-  }
-  return m;
-}
-
-std::optional<double> min_of(const std::vector<double>& v) {
-  if (v.empty()) return std::nullopt;
-  double m = std::numeric_limits<double>::infinity();
-  for (double x : v) {
-    if (!std::isfinite(x)) return std::nullopt;
-    m = std::min(m, x);
-  }
-  return m;
-}
-
 bool needs_csv_quotes(const std::string& s) {
   if (s.empty()) return false;
   if (s.front() == ' ' || s.back() == ' ') return true;
@@ -91,69 +63,120 @@ std::string csv_text(const std::string& s) {
 
 Metrics compute_metrics(const Trace& tr, const MetricsSpec& spec) {
   check_trace(tr);
-  const std::vector<double>& t = tr.t_s;
-  const std::vector<double>& y = tr.flowmeter_m3_s;
-  const std::size_t n = t.size();
-  const double dt = (t.back() - t.front()) / static_cast<double>(n - 1);
-  const double tol = 1e-6 * dt;
-  Metrics m;
+  const std::size_t n = tr.t_s.size();
+  const double dt = (tr.t_s.back() - tr.t_s.front()) / static_cast<double>(n - 1);
+  const MetricsSeries series{!tr.iq_A.empty(), !tr.u_dq_cmd_V.empty(), !tr.u_limit_V.empty(),
+                             !tr.voltage_limited.empty()};
+  MetricsAccumulator acc(spec, dt, series);
+  for (std::size_t i = 0; i < n; ++i) {
+    acc.add({tr.t_s[i], tr.flow_shaped_m3_s[i], tr.flowmeter_m3_s[i], series.iq_A ? tr.iq_A[i] : 0.0,
+             series.u_dq_cmd_V ? tr.u_dq_cmd_V[i] : 0.0, series.u_limit_V ? tr.u_limit_V[i] : 0.0,
+             series.voltage_limited && tr.voltage_limited[i]});
+  }
+  return acc.result();
+}
 
-  if (spec.step) {
-    const StepSpec& s = *spec.step;
-    const double size = s.to_m3_s - s.from_m3_s;
-    const auto [first, last] = range_of(t, s.at_s, s.until_s, tol);
-    bool finite = true;
-    for (std::size_t i = first; i < last; ++i) finite = finite && std::isfinite(y[i]);
-    if (size != 0.0 && first < last && finite) {
+// ---------------------------------------------------------------- running metrics
+
+MetricsAccumulator::MetricsAccumulator(const MetricsSpec& spec, double period_s, MetricsSeries series)
+    : spec_(spec), dt_(period_s), tol_(1e-6 * period_s), series_(series),
+      limit_min_(std::numeric_limits<double>::infinity()) {
+  if (!(period_s > 0.0) || !std::isfinite(period_s))
+    throw std::invalid_argument("MetricsAccumulator: the sampling period must be positive and finite, not " +
+                                format_number(period_s));
+}
+
+void MetricsAccumulator::PeakAbs::add(double x) {
+  if (!finite) return;
+  if (!std::isfinite(x)) {
+    finite = false;
+    return;
+  }
+  m = std::max(m, std::fabs(x));
+}
+
+void MetricsAccumulator::add(const MetricsSample& s) {
+  const double t = s.t_s;
+  const double y = s.flowmeter_m3_s;
+  if (n_ > 0) {
+    const double d = t - t_last_;
+    if (!(std::fabs(d - dt_) <= tol_))
+      throw std::invalid_argument("compute_metrics: t_s is not uniformly sampled at index " + std::to_string(n_) +
+                                  " (step " + format_number(d) + " s, period " + format_number(dt_) + " s)");
+  }
+  t_last_ = t;
+  ++n_;
+
+  if (spec_.step) {
+    const StepSpec& st = *spec_.step;
+    // both ends included, within the tolerance (t_s is increasing: the range is one run of samples)
+    if (t >= st.at_s - tol_ && t <= st.until_s + tol_) {
+      const double size = st.to_m3_s - st.from_m3_s;
       const double dir = size > 0.0 ? 1.0 : -1.0;
-      const double threshold = s.from_m3_s + 0.9 * size;
-      for (std::size_t i = first; i < last; ++i) {
-        if (dir * (y[i] - threshold) < 0.0) continue;
-        double t_cross = t[i];
-        if (i > first) {
-          const double dy = y[i] - y[i - 1];  // nonzero: y[i-1] is below, y[i] at or above
-          t_cross = t[i - 1] + (threshold - y[i - 1]) / dy * (t[i] - t[i - 1]);
+      step_.finite = step_.finite && std::isfinite(y);
+      if (!step_.risen) {
+        const double threshold = st.from_m3_s + 0.9 * size;
+        if (!(dir * (y - threshold) < 0.0)) {
+          double t_cross = t;
+          if (step_.any) {
+            const double dy = y - step_.y_prev;  // nonzero: y_prev is below, y at or above
+            t_cross = step_.t_prev + (threshold - step_.y_prev) / dy * (t - step_.t_prev);
+          }
+          step_.rise_time_s = std::max(0.0, t_cross - st.at_s);
+          step_.risen = true;
         }
-        m.rise_time_s = std::max(0.0, t_cross - s.at_s);
-        break;
       }
-      double beyond = 0.0;
-      for (std::size_t i = first; i < last; ++i) beyond = std::max(beyond, dir * (y[i] - s.to_m3_s));
-      m.overshoot_pct = 100.0 * beyond / std::fabs(size);
+      step_.beyond = std::max(step_.beyond, dir * (y - st.to_m3_s));
+      step_.any = true;
+      step_.t_prev = t;
+      step_.y_prev = y;
     }
   }
 
-  if (spec.window) {
-    const auto [first, last] = range_of(t, spec.window->from_s, spec.window->to_s, tol);
-    double max_e = 0.0;
-    double sum_e = 0.0;
-    std::size_t count = 0;
-    bool finite = true;
-    for (std::size_t i = first; i < last; ++i) {
-      const double ref = tr.flow_shaped_m3_s[i];
-      if (!std::isfinite(ref) || !std::isfinite(y[i])) {
-        finite = false;
-        break;
-      }
-      if (!(ref > 0.0)) continue;
-      const double e = std::fabs(y[i] - ref) / ref;
-      max_e = std::max(max_e, e);
-      sum_e += e;
-      ++count;
-    }
-    if (finite && count > 0) {
-      m.max_abs_rel_err_pct = 100.0 * max_e;
-      m.mean_abs_rel_err_pct = 100.0 * sum_e / static_cast<double>(count);
+  if (spec_.window && window_.finite && t >= spec_.window->from_s - tol_ && t <= spec_.window->to_s + tol_) {
+    const double ref = s.flow_shaped_m3_s;
+    if (!std::isfinite(ref) || !std::isfinite(y)) {
+      window_.finite = false;  // null, whatever follows
+    } else if (ref > 0.0) {
+      const double e = std::fabs(y - ref) / ref;
+      window_.max_e = std::max(window_.max_e, e);
+      window_.sum_e += e;
+      ++window_.count;
     }
   }
 
-  m.peak_iq_a = max_abs(tr.iq_A);
-  m.peak_voltage_v = max_abs(tr.u_dq_cmd_V);
-  m.voltage_limit_v = min_of(tr.u_limit_V);
-  if (!tr.voltage_limited.empty()) {
-    const auto flagged = std::count(tr.voltage_limited.begin(), tr.voltage_limited.end(), true);
-    m.voltage_limited_fraction = static_cast<double>(flagged) / static_cast<double>(n);
+  if (series_.iq_A) iq_.add(s.iq_A);
+  if (series_.u_dq_cmd_V) u_cmd_.add(s.u_dq_cmd_V);
+  if (series_.u_limit_V && limit_finite_) {
+    if (std::isfinite(s.u_limit_V)) {
+      limit_min_ = std::min(limit_min_, s.u_limit_V);
+    } else {
+      limit_finite_ = false;
+    }
   }
+  if (series_.voltage_limited && s.voltage_limited) ++limited_;
+}
+
+Metrics MetricsAccumulator::result() const {
+  if (n_ < 2) throw std::invalid_argument("compute_metrics: need at least 2 samples of t_s");
+  Metrics m;
+  if (spec_.step) {
+    const StepSpec& st = *spec_.step;
+    const double size = st.to_m3_s - st.from_m3_s;
+    if (size != 0.0 && step_.any && step_.finite) {
+      if (step_.risen) m.rise_time_s = step_.rise_time_s;
+      m.overshoot_pct = 100.0 * step_.beyond / std::fabs(size);
+    }
+  }
+  if (spec_.window && window_.finite && window_.count > 0) {
+    m.max_abs_rel_err_pct = 100.0 * window_.max_e;
+    m.mean_abs_rel_err_pct = 100.0 * window_.sum_e / static_cast<double>(window_.count);
+  }
+  if (series_.iq_A && iq_.finite) m.peak_iq_a = iq_.m;
+  if (series_.u_dq_cmd_V && u_cmd_.finite) m.peak_voltage_v = u_cmd_.m;
+  if (series_.u_limit_V && limit_finite_) m.voltage_limit_v = limit_min_;
+  if (series_.voltage_limited)
+    m.voltage_limited_fraction = static_cast<double>(limited_) / static_cast<double>(n_);
   return m;
 }
 

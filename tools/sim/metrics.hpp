@@ -6,6 +6,7 @@
 // sample in the window, a series not recorded) are std::nullopt, written as
 // JSON null; never a magic number.
 #include <array>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <ostream>
@@ -53,7 +54,80 @@ struct Metrics {
 
 // Throws std::invalid_argument if the required series are missing, the lengths
 // differ, fewer than 2 samples, or t_s is not uniform and strictly increasing.
+// The samples go through a MetricsAccumulator whose period is the mean step of t_s.
 Metrics compute_metrics(const Trace& trace, const MetricsSpec& spec);
+
+// One index of a Trace: the values of every series at one sample.
+struct MetricsSample {
+  double t_s;
+  double flow_shaped_m3_s;
+  double flowmeter_m3_s;
+  double iq_A;
+  double u_dq_cmd_V;
+  double u_limit_V;
+  bool voltage_limited;
+};
+
+// Which optional series of a Trace the samples carry; the metrics of the others are
+// null (as for an empty Trace column), whatever the samples hold in those fields.
+struct MetricsSeries {
+  bool iq_A = true;
+  bool u_dq_cmd_V = true;
+  bool u_limit_V = true;
+  bool voltage_limited = true;
+};
+
+// The metrics of compute_metrics, one sample at a time: running sums and extremes, no
+// stored series, so a run costs the same memory at any length. Fed the samples of a
+// Trace with period_s = its mean step it gives compute_metrics' result bit for bit
+// (compute_metrics is this class on the columns). The windows of the spec take samples
+// within 1e-6 period_s of their ends.
+class MetricsAccumulator {
+ public:
+  // Throws std::invalid_argument unless period_s is positive and finite.
+  MetricsAccumulator(const MetricsSpec& spec, double period_s, MetricsSeries series = {});
+  // Throws std::invalid_argument if s.t_s is not the previous sample's time plus
+  // period_s (within 1e-6 period_s): t_s must be uniform and strictly increasing.
+  void add(const MetricsSample& s);
+  std::size_t samples() const { return n_; }
+  // Throws std::invalid_argument with fewer than 2 samples.
+  Metrics result() const;
+
+ private:
+  // Running state of the step metrics over [at_s, until_s].
+  struct StepState {
+    bool any = false;         // a sample in the range
+    bool finite = true;       // every flowmeter sample in the range finite
+    bool risen = false;       // the 90 % crossing found
+    double rise_time_s = 0.0;
+    double beyond = 0.0;      // largest dir * (y - to)
+    double t_prev = 0.0, y_prev = 0.0;  // the previous sample in the range
+  };
+  // Running state of the tracking errors over the window.
+  struct WindowState {
+    bool finite = true;  // false from the first non-finite sample on (the rest is not looked at)
+    double max_e = 0.0, sum_e = 0.0;
+    std::size_t count = 0;
+  };
+  // Largest |x| of a series, null from its first non-finite sample on.
+  struct PeakAbs {
+    bool finite = true;
+    double m = 0.0;
+    void add(double x);
+  };
+
+  MetricsSpec spec_;
+  double dt_, tol_;
+  MetricsSeries series_;
+  std::size_t n_ = 0;
+  double t_last_ = 0.0;
+  StepState step_;
+  WindowState window_;
+  PeakAbs iq_, u_cmd_;
+  bool limit_finite_ = true;
+  double limit_min_;
+  std::size_t limited_ = 0;
+};
 
 // A JSON value for the extra keys of metrics_json.
 class JsonValue {

@@ -13,7 +13,8 @@
 // one gives, so the results are those of core::fixed::FixedDriveFloat bit for bit.
 // The telemetry (DriveTelemetry<float>, PasmcTelemetry<float>) is converted only
 // when read: telemetry() at the slow telemetry rate; omega_rad_s() and
-// omega_ref_rad_s() convert one field for the application's per-period checks.
+// omega_ref_rad_s() convert one field for the application's per-period checks,
+// u_demand_V(), u_limit_V() and voltage_limited() for the simulator's metrics.
 #include <cstdint>
 
 #include "fuelpump/core/drive.hpp"
@@ -97,6 +98,16 @@ class ArithDrive {
   float omega_ref_rad_s() const {
     return arith_ == Arith::kFixed ? to_float(fixed_.telemetry().omega_ref_rad_s)
                                    : float_.telemetry().omega_ref_rad_s;
+  }
+  // The voltage fields of telemetry(), converted alone (the simulator's per-period metrics).
+  float u_demand_V() const {
+    return arith_ == Arith::kFixed ? to_float(fixed_.telemetry().u_demand_V) : float_.telemetry().u_demand_V;
+  }
+  float u_limit_V() const {
+    return arith_ == Arith::kFixed ? to_float(fixed_.telemetry().u_limit_V) : float_.telemetry().u_limit_V;
+  }
+  bool voltage_limited() const {
+    return arith_ == Arith::kFixed ? fixed_.telemetry().voltage_limited : float_.telemetry().voltage_limited;
   }
   core::PasmcTelemetry<float> pasmc_telemetry() const {
     if (arith_ != Arith::kFixed) return float_.pasmc_telemetry();
