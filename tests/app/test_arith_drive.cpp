@@ -114,6 +114,9 @@ void run(fc::ControllerKind kind) {
     ASSERT_EQ(oa.enable, ob.enable) << "step " << n;
     ASSERT_TRUE(same_bits(app.omega_rad_s(), ref.telemetry().omega_rad_s)) << "step " << n;
     ASSERT_TRUE(same_bits(app.omega_ref_rad_s(), ref.telemetry().omega_ref_rad_s)) << "step " << n;
+    ASSERT_TRUE(same_bits(app.u_demand_V(), ref.telemetry().u_demand_V)) << "step " << n;
+    ASSERT_TRUE(same_bits(app.u_limit_V(), ref.telemetry().u_limit_V)) << "step " << n;
+    ASSERT_EQ(app.voltage_limited(), ref.telemetry().voltage_limited) << "step " << n;
     if (n % 7 == 0 || n > 39900) {  // telemetry read now and then (converted when read), and at the end
       ASSERT_TRUE(same(app.telemetry(), ref.telemetry())) << "step " << n;
       ASSERT_TRUE(same(app.pasmc_telemetry(), ref.pasmc_telemetry())) << "step " << n;

@@ -16,10 +16,11 @@ class FixedDriveFloat {
   void configure(const DriveConfig<float>& c) {
     boundary_.reset();
     d_.configure(c);
+    tel_stale_ = true;
   }
   void reset_steady(float flow_m3_s, const SensorInputs<float>& s) {
     d_.reset_steady(from_float<40>(flow_m3_s, boundary_), to_fixed(s));
-    convert_telemetry();
+    tel_stale_ = true;
   }
   void step(const SensorInputs<float>& s, const DriveCommand<float>& cmd, DriveOutput<float>& out) {
     const FixedDriveCommand fc{from_float<40>(cmd.flow_at_horizon_m3_s, boundary_), cmd.enable};
@@ -27,10 +28,15 @@ class FixedDriveFloat {
     d_.step(to_fixed(s), fc, fo);
     for (int k = 0; k < kPhases; ++k) out.duty[k] = to_float(fo.duty[k]);
     out.enable = fo.enable;
-    convert_telemetry();
+    tel_stale_ = true;
   }
 
-  const DriveTelemetry<float>& telemetry() const { return tel_; }
+  // Converted when read, from the fixed drive's telemetry of the last step (which only
+  // configure, reset_steady and step change).
+  const DriveTelemetry<float>& telemetry() const {
+    if (tel_stale_) convert_telemetry();
+    return tel_;
+  }
   PasmcTelemetry<float> pasmc_telemetry() const {
     const FixedPasmcTelemetry p = d_.pasmc_telemetry();
     return {to_float(p.ym_id_A), to_float(p.ym_omega_rad_s), to_float(p.ym_accel_rad_s2), to_float(p.v1),
@@ -55,7 +61,7 @@ class FixedDriveFloat {
   }
 
  private:
-  void convert_telemetry() {
+  void convert_telemetry() const {
     const FixedDriveTelemetry& t = d_.telemetry();
     tel_ = DriveTelemetry<float>{to_float(t.id_A),         to_float(t.iq_A),          to_float(t.ix_A),
                                  to_float(t.iy_A),         to_float(t.omega_rad_s),   to_float(t.accel_rad_s2),
@@ -64,10 +70,12 @@ class FixedDriveFloat {
                                  to_float(t.ux_V),         to_float(t.uy_V),          to_float(t.u_demand_V),
                                  to_float(t.u_limit_V),    t.voltage_limited,         t.duty_clamped,
                                  t.slow_tick};
+    tel_stale_ = false;
   }
   FixedDrive d_{};
   SatCounter boundary_{};
-  DriveTelemetry<float> tel_{};
+  mutable DriveTelemetry<float> tel_{};  // the fixed drive's, converted when read
+  mutable bool tel_stale_ = true;
 };
 
 }  // namespace fuelpump::core::fixed
