@@ -7,9 +7,11 @@
 //   ratio          simulated seconds / sim_s (how many times faster than real time)
 //   plant_s        wall time of the plant alone on the same commands: the duties the
 //                  firmware gave in that run, replayed with the calls the loop makes
-//                  per period (sample, outputs for the trace row, step)
-//   plant_step_s / plant_sample_s / plant_outputs_s   the same three calls timed
-//                  separately (each alone over the whole run), the profile summary
+//                  per period without a trace (sample, step)
+//   plant_step_s / plant_sample_s   the same two calls timed separately (each alone
+//                  over the whole run), the profile summary
+//   plant_outputs_s  outputs() alone over the run: the loop calls it only for a
+//                  trace row (--csv or kept rows), not in these timings
 //   rest_s         sim_s - plant_s: the firmware (FirmwareApp + Drive), the engine
 //                  controller's frames and the loop's own bookkeeping
 //   cpu_*          the same figures in this thread's CPU time (CLOCK_THREAD_CPUTIME_ID):
@@ -83,7 +85,7 @@ void replay(const plant::PlantParams& pp, double start_flow_m3_s, const std::vec
   const auto t0 = Clock::now();
   for (std::size_t k = 0; k + 1 < cmds.size(); ++k) {
     if (calls == Calls::All || calls == Calls::Sample) acc += p.sample().i_phase_A[0];
-    if (calls == Calls::All || calls == Calls::Outputs) acc += p.outputs().Qout_m3_s;
+    if (calls == Calls::Outputs) acc += p.outputs().Qout_m3_s;  // a trace row's, not in All
     if (calls == Calls::All || calls == Calls::Step) p.step(cmds[k]);
   }
   best.keep_best(seconds_since(t0), thread_cpu_s() - c0);
