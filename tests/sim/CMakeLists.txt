@@ -52,7 +52,7 @@ set_tests_properties(sim.plot.plot_case PROPERTIES
 
 # Closed-loop targets of the paper's cases (label: closed_loop).
 add_executable(closed_loop_tests test_closed_loop.cpp test_sim_cli.cpp test_closed_loop_fixed.cpp test_current_limit.cpp
-  test_run_metrics.cpp)
+  test_run_metrics.cpp test_trace_csv.cpp)
 target_link_libraries(closed_loop_tests PRIVATE fuelpump_closed_loop fuelpump_warnings GTest::gtest_main)
 target_compile_definitions(closed_loop_tests PRIVATE FUELPUMP_SIM_EXE="$<TARGET_FILE:fuelpump-sim>")
 add_dependencies(closed_loop_tests fuelpump-sim)

@@ -380,18 +380,47 @@ void write_trace_header(std::ostream& os) {
 }
 
 void write_trace_row(std::ostream& os, const TraceRow& w, const std::string& controller) {
-  os << format_number(w.t_s) << ',' << controller << ',' << format_number(m3_s_to_lpm(w.flow_cmd_m3_s)) << ','
-     << format_number(m3_s_to_lpm(w.flow_shaped_m3_s)) << ',' << format_number(m3_s_to_lpm(w.flowmeter_m3_s)) << ','
-     << format_number(m3_s_to_lpm(w.flow_m3_s)) << ',' << format_number(w.omega_rad_s * kRadSToRpm) << ','
-     << format_number(w.omega_est_rad_s * kRadSToRpm) << ',' << format_number(w.omega_ref_rad_s * kRadSToRpm)
-     << ',' << format_number(w.id_A) << ',' << format_number(w.iq_A) << ',' << format_number(w.ix_A) << ','
-     << format_number(w.iy_A) << ',' << format_number(w.id_ref_A) << ',' << format_number(w.ud_V) << ','
-     << format_number(w.uq_V) << ',' << format_number(w.u_dq_cmd_V) << ',' << format_number(w.u_limit_V) << ','
-     << (w.voltage_limited ? 1 : 0) << ',' << format_number(w.Po_Pa * 1e-6) << ',' << format_number(w.TL_Nm)
-     << ',' << format_number(w.Te_Nm);
-  for (double d : w.duty) os << ',' << format_number(d);
-  os << ',' << format_number(w.ym_omega_rad_s * kRadSToRpm) << ',' << format_number(w.s2) << ','
-     << format_number(w.eps2) << ',' << format_number(w.gam2) << '\n';
+  // One line in a buffer on the stack, two writes (the controller's name between): no
+  // string per number, no stream formatting; the text of format_number for each.
+  char head[kNumberChars + 1];
+  char* h = write_number(head, w.t_s);
+  *h++ = ',';
+  os.write(head, h - head);
+  os.write(controller.data(), static_cast<std::streamsize>(controller.size()));
+  char line[32 * (kNumberChars + 1) + 2];
+  char* p = line;
+  const auto put = [&p](double v) {
+    *p++ = ',';
+    p = write_number(p, v);
+  };
+  put(m3_s_to_lpm(w.flow_cmd_m3_s));
+  put(m3_s_to_lpm(w.flow_shaped_m3_s));
+  put(m3_s_to_lpm(w.flowmeter_m3_s));
+  put(m3_s_to_lpm(w.flow_m3_s));
+  put(w.omega_rad_s * kRadSToRpm);
+  put(w.omega_est_rad_s * kRadSToRpm);
+  put(w.omega_ref_rad_s * kRadSToRpm);
+  put(w.id_A);
+  put(w.iq_A);
+  put(w.ix_A);
+  put(w.iy_A);
+  put(w.id_ref_A);
+  put(w.ud_V);
+  put(w.uq_V);
+  put(w.u_dq_cmd_V);
+  put(w.u_limit_V);
+  *p++ = ',';
+  *p++ = w.voltage_limited ? '1' : '0';
+  put(w.Po_Pa * 1e-6);
+  put(w.TL_Nm);
+  put(w.Te_Nm);
+  for (double d : w.duty) put(d);
+  put(w.ym_omega_rad_s * kRadSToRpm);
+  put(w.s2);
+  put(w.eps2);
+  put(w.gam2);
+  *p++ = '\n';
+  os.write(line, p - line);
 }
 
 void write_trace_csv(std::ostream& os, const RunResult& r, const std::string& controller) {

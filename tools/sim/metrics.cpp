@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <limits>
 #include <set>
 #include <stdexcept>
@@ -182,13 +183,21 @@ Metrics MetricsAccumulator::result() const {
 
 // ---------------------------------------------------------------- formatting
 
-std::string format_number(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0.0 ? "inf" : "-inf";
-  char buf[64];
-  const auto res = std::to_chars(buf, buf + sizeof buf, v, std::chars_format::general, 9);
+char* write_number(char* first, double v) {
+  const auto copy = [first](const char* text, std::size_t n) {
+    std::memcpy(first, text, n);
+    return first + n;
+  };
+  if (std::isnan(v)) return copy("nan", 3);
+  if (std::isinf(v)) return v > 0.0 ? copy("inf", 3) : copy("-inf", 4);
+  const auto res = std::to_chars(first, first + kNumberChars, v, std::chars_format::general, 9);
   if (res.ec != std::errc()) throw std::runtime_error("format_number: to_chars failed");
-  return std::string(buf, res.ptr);
+  return res.ptr;
+}
+
+std::string format_number(double v) {
+  char buf[kNumberChars];
+  return std::string(buf, write_number(buf, v));
 }
 
 std::string json_quote(const std::string& s) {

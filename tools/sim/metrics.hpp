@@ -164,6 +164,10 @@ std::string metrics_json(const Metrics& m, const std::string& case_id,
 
 // %.9g of v, locale independent; "nan", "inf", "-inf" for non-finite values.
 std::string format_number(double v);
+// The same text written at first, which must have room for kNumberChars characters
+// (%.9g of a double is at most 16); returns the end of the text (no terminating zero).
+inline constexpr std::size_t kNumberChars = 24;
+char* write_number(char* first, double v);
 // s as a JSON string literal, quotes included.
 std::string json_quote(const std::string& s);
 
