@@ -24,6 +24,7 @@ add_test(NAME timing.jitter_smoke
   COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_jitter.py
     --jitter ${CMAKE_CURRENT_SOURCE_DIR}/../../tools/jitter
     --rtloop $<TARGET_FILE:fuelpump-rtloop>
+    --bin $<TARGET_FILE_DIR:fuelpump-fw>
     --workdir ${CMAKE_CURRENT_BINARY_DIR}/jitter_smoke)
 set_tests_properties(timing.jitter_smoke PROPERTIES LABELS timing TIMEOUT 120)
 

@@ -2,7 +2,7 @@
 
 No figure is judged (no latency is asserted); without cyclictest or root the floor's
 rows are 'not available' or 'failed' and the test still holds.
-usage: test_jitter.py --jitter tools/jitter --rtloop BIN --workdir DIR
+usage: test_jitter.py --jitter tools/jitter --rtloop BIN --bin BIN_DIR --workdir DIR
 """
 import argparse
 import json
@@ -16,9 +16,10 @@ def main():
     ap.add_argument("--jitter", required=True)
     ap.add_argument("--rtloop", required=True)
     ap.add_argument("--workdir", required=True)
+    ap.add_argument("--bin", required=True, help="the build's programs (tools/hil runs fuelpump-fw, fuelpump-plant from there)")
     a = ap.parse_args()
     os.makedirs(a.workdir, exist_ok=True)
-    cmd = [sys.executable, a.jitter, "--duration", "0.2s", "--no-plot", "--rtloop", a.rtloop, "--out", a.workdir,
+    cmd = [sys.executable, a.jitter, "--duration", "0.2s", "--no-plot", "--rtloop", a.rtloop, "--bin", a.bin, "--out", a.workdir,
            "--hybrid-spin-us", "10", "--cpu", "1" if os.cpu_count() and os.cpu_count() > 1 else "0"]
     p = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     if p.returncode != 0:
