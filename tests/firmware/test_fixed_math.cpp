@@ -96,8 +96,8 @@ TEST(FixedMath, SqrtIsCorrectlyRounded) {
   check_sqrt<62, 62>();   // e = 62
 }
 
-// The fast integer root (normalise, Newton on 1/sqrt, exact fix-up) against the
-// digit-by-digit one it replaced, bit for bit (root and remainder): every power of
+// The fast integer root (normalise, the top half's root by a seed and one Newton step,
+// one Karatsuba step) against the digit-by-digit one, bit for bit (root and remainder): every power of
 // two and its neighbours, squares and their neighbours at every bit length, the
 // top of the range, and random 64-bit values of every bit length.
 TEST(FixedMath, FastIntegerRootEqualsDigitByDigit) {
@@ -132,7 +132,7 @@ TEST(FixedMath, FastIntegerRootEqualsDigitByDigit) {
   }
   // both ends of every seed cell (the top 10 bits of the normalised radicand), with
   // low bits all zero and all one, at every even normalising shift
-  for (std::uint64_t cell = d::kRsqrtSeedFirst; cell < d::kRsqrtSeedFirst + d::kRsqrtSeedCells; ++cell) {
+  for (std::uint64_t cell = d::kSqrtSeedFirst; cell < d::kSqrtSeedFirst + d::kSqrtSeedCells; ++cell) {
     const std::uint64_t lo = cell << 54;
     const std::uint64_t hi = ((cell + 1U) << 54) - 1U;
     for (int shift = 0; shift < 64; shift += 2) {
@@ -148,6 +148,36 @@ TEST(FixedMath, FastIntegerRootEqualsDigitByDigit) {
     check(x >> (i % 64));
   }
   std::printf("[fixed] fast integer root: %ld cases equal to digit by digit\n", n_cases);
+}
+
+// The Karatsuba root's top half (a = the top 32 bits of the normalised radicand): its
+// seed-and-Newton root and the one fix-up must give floor(sqrt(a)) for every a, and the
+// one correction the whole root. Checked against the digit-by-digit root where both
+// are most likely to be off by one: a = s^2 - 1, s^2, s^2 + 2s (the ends of each root's
+// interval) for every 16-bit root s of a normalised a, and a on a stride through
+// [2^30, 2^32), each with the low half 0, all ones and 2^31 (q and the correction at
+// their extremes).
+TEST(FixedMath, KaratsubaTopHalfRootIsExact) {
+  namespace d = fx::detail;
+  long n_cases = 0;
+  auto check = [&n_cases](std::uint64_t a) {
+    for (std::uint64_t lo : {std::uint64_t{0}, std::uint64_t{0xFFFFFFFFU}, std::uint64_t{0x80000000U}}) {
+      const std::uint64_t m = (a << 32) | lo;
+      const d::IsqrtResult x = d::isqrt_floor(m);
+      const d::IsqrtResult y = d::isqrt_floor_digits(m);
+      ++n_cases;
+      ASSERT_EQ(x.root, y.root) << m;
+      ASSERT_EQ(x.rem, y.rem) << m;
+    }
+  };
+  for (std::uint64_t s = 1U << 15; s < (1U << 16); ++s) {
+    check(s * s - 1U < (std::uint64_t{1} << 30) ? (std::uint64_t{1} << 30) : s * s - 1U);
+    check(s * s);
+    check(s * s + 2U * s);
+  }
+  for (std::uint64_t a = std::uint64_t{1} << 30; a < (std::uint64_t{1} << 32); a += 4093U) check(a);
+  check(0xFFFFFFFFU);
+  std::printf("[fixed] Karatsuba root, top half: %ld cases equal to digit by digit\n", n_cases);
 }
 
 TEST(FixedMath, SqrtIsMonotoneAcrossTheWholeRange) {

@@ -38,64 +38,68 @@ constexpr IsqrtResult isqrt_floor_digits(std::uint64_t n) {
   return {root, n};
 }
 
-// 1/sqrt(A) seeds for A = a 2^-32 in [idx/1024, (idx+1)/1024), idx = 256..1023, at
-// the cell's middle, in Q15 (uint16; < 2^16 since 1/sqrt(A) < 2): sqrt(2^41 / (2 idx + 1))
-// (built by the compiler from the exact root). Relative error of a seed over its cell
-// <= (1/2) (1/2048) / (1/4) = 2^-10.
-inline constexpr int kRsqrtSeedFirst = 256;
-inline constexpr int kRsqrtSeedCells = 768;
-struct RsqrtSeeds {
-  std::uint16_t v[kRsqrtSeedCells];
+// floor(sqrt(a)) seeds for a 32-bit a in [idx 2^22, (idx+1) 2^22), idx = 256..1023 (a's
+// top 10 bits), at the cell's middle: floor(sqrt(idx 2^22 + 2^21)) (uint16, built by the
+// compiler from the exact root). Over its cell a seed is within 2^21 / (2 sqrt(2^30)) + 1
+// = 33 of sqrt(a).
+inline constexpr int kSqrtSeedFirst = 256;
+inline constexpr int kSqrtSeedCells = 768;
+struct SqrtSeeds {
+  std::uint16_t v[kSqrtSeedCells];
 };
-constexpr RsqrtSeeds make_rsqrt_seeds() {
-  RsqrtSeeds t{};
-  for (int i = 0; i < kRsqrtSeedCells; ++i) {
-    const auto idx = static_cast<std::uint64_t>(kRsqrtSeedFirst + i);
-    t.v[i] = static_cast<std::uint16_t>(isqrt_floor_digits((std::uint64_t{1} << 41) / (2 * idx + 1)).root);
+constexpr SqrtSeeds make_sqrt_seeds() {
+  SqrtSeeds t{};
+  for (int i = 0; i < kSqrtSeedCells; ++i) {
+    const auto idx = static_cast<std::uint64_t>(kSqrtSeedFirst + i);
+    t.v[i] = static_cast<std::uint16_t>(isqrt_floor_digits((idx << 22) + (std::uint64_t{1} << 21)).root);
   }
   return t;
 }
-inline constexpr RsqrtSeeds kRsqrtSeeds = make_rsqrt_seeds();
+inline constexpr SqrtSeeds kSqrtSeeds = make_sqrt_seeds();
 
-// The same result as isqrt_floor_digits, in fixed work without the 32-step loop:
-// normalise n by an even shift to m in [2^62, 2^64), a = the top 32 bits of m,
-// A = a 2^-32 in [1/4, 1);
-//   y0 = the 10-bit cell's seed of 1/sqrt(A): relative error e0 <= 2^-10;
-//   one Newton step y = y0 (3 - A y0^2) / 2 (32 x 32 -> 64 products, UMULL on the
-//   M3): e <= 1.5 e0^2 + 2^-29 (the products' truncations) < 2^-19;
-//   r = A y 2^32 ~ sqrt(m): |r - sqrt(m)| < 2^32 2^-19 = 2^13;
-//   one Newton step on the exact 64-bit remainder, r += (m - r^2) / (2 r) with
-//   1/(2 r) = y 2^-63: error e^2 / (2 r) + e 2^-19 + the truncations < 2;
-//   two exact fix-up steps each way make r = floor(sqrt(m)); the root of n is the
-//   root of m shifted back (floor(floor(x 2^k) / 2^k) = floor(x)).
-// |m - r^2| <= 2 sqrt(m) 2^13 + 2^26 < 2^46: >> 16 keeps it within 32 bits.
+// The same result as isqrt_floor_digits, in fixed work, in 32-bit operations but two
+// products: normalise n by an even shift to m in [2^62, 2^64) (m = n 2^(2k)), then one
+// step of the Karatsuba square root (P. Zimmermann, "Karatsuba Square Root", INRIA RR-3805,
+// 1999) on the base-2^16 digits m = a 2^32 + a1 2^16 + a0, a = the top 32 bits, a >= 2^30:
+//   the top half's root s1 = floor(sqrt(a)) and remainder r1 = a - s1^2 <= 2 s1:
+//     the cell's seed s0 (|s0 - sqrt(a)| <= 33, s0 >= 2^15), one Newton step
+//     floor((s0 + floor(a / s0)) / 2) = floor(x1), x1 = (s0 + a / s0) / 2, and
+//     0 <= x1 - sqrt(a) = (s0 - sqrt(a))^2 / (2 s0) <= 33^2 / 2^16 < 1: the step gives
+//     s1 or s1 + 1 (at most 2^16, held at 2^16 - 1 >= s1), one fix-up down (one UDIV);
+//   q, u = divmod(r1 2^16 + a1, 2 s1): the numerator < 2^33, so its half
+//     h = r1 2^15 + floor(a1 / 2) < 2^32 is divided by s1 instead (one UDIV):
+//     floor((2h + b) / (2 s1)) = floor(h / s1) for b in {0, 1}, u = 2 (h mod s1) + b;
+//   s = s1 2^16 + q, r = u 2^16 + a0 - q^2; if r < 0: r += 2 s - 1, s -= 1. With a >= 2^30
+//   (the normalisation) the theorem of the paper makes s = floor(sqrt(m)) after this one
+//   correction. The root of n is the root of m shifted back (floor(floor(x 2^k) / 2^k) =
+//   floor(x)), its remainder n - root^2 (one UMULL).
 // Tested bit for bit against isqrt_floor_digits (test_fixed_math.cpp), at both ends of
-// every seed cell among others.
+// every seed cell at every shift among others, and the top half's root over every
+// 32-bit cell end (FixedMath.KaratsubaTopHalfRootIsExact).
 constexpr IsqrtResult isqrt_floor(std::uint64_t n) {
   if (n == 0U) return {0, 0};
   const int k = __builtin_clzll(n) >> 1;
   const std::uint64_t m = n << (2 * k);
   const auto a = static_cast<std::uint32_t>(m >> 32);  // [2^30, 2^32)
-  const auto mul = [](std::uint32_t x, std::uint32_t z) { return std::uint64_t{x} * z; };
-  const auto lim32 = [](std::uint64_t x) { return static_cast<std::uint32_t>(x > 0xFFFFFFFFU ? 0xFFFFFFFFU : x); };
-  const std::uint32_t y0 = std::uint32_t{kRsqrtSeeds.v[(a >> 22) - kRsqrtSeedFirst]} << 15;  // Q30, < 2^31
-  const auto y0sq = static_cast<std::uint32_t>(mul(y0, y0) >> 30);   // Q30, y0^2 < 4: < 2^32
-  const auto t = static_cast<std::uint32_t>(mul(a, y0sq) >> 32);     // A y0^2, Q30, ~2^30
-  const auto y = static_cast<std::uint32_t>(mul(y0, (std::uint32_t{3} << 30) - t) >> 31);  // Q30, < 2^31
-  std::uint32_t r = lim32(mul(a, y) >> 30);  // sqrt(m) ~ A y 2^32
-  const std::uint64_t r2 = mul(r, r);
-  const bool below = m >= r2;
-  const std::uint32_t e = lim32((below ? m - r2 : r2 - m) >> 16);
-  const auto delta = static_cast<std::uint32_t>(mul(e, y) >> 47);
-  r = below ? lim32(std::uint64_t{r} + delta) : (delta < r ? r - delta : 0U);
-  for (int i = 0; i < 2; ++i) {
-    if (mul(r, r) > m) --r;
+  const auto lo = static_cast<std::uint32_t>(m);
+  const std::uint32_t s0 = kSqrtSeeds.v[(a >> 22) - kSqrtSeedFirst];
+  std::uint32_t s1 = (s0 + a / s0) >> 1;  // floor(sqrt(a)) or one more
+  if (s1 > 0xFFFFU) s1 = 0xFFFFU;
+  if (s1 * s1 > a) --s1;
+  const std::uint32_t r1 = a - s1 * s1;            // <= 2 s1 < 2^17
+  const std::uint32_t h = (r1 << 15) | (lo >> 17);  // floor((r1 2^16 + a1) / 2)
+  const std::uint32_t q = h / s1;                   // <= 2^16
+  const std::uint32_t u = ((h - q * s1) << 1) | ((lo >> 16) & 1U);  // < 2 s1
+  std::uint64_t s = (std::uint64_t{s1} << 16) + q;
+  std::int64_t r = static_cast<std::int64_t>((std::uint64_t{u} << 16) | (lo & 0xFFFFU)) -
+                   static_cast<std::int64_t>(std::uint64_t{q} * q);
+  if (r < 0) {
+    r += static_cast<std::int64_t>(2 * s) - 1;
+    --s;
   }
-  for (int i = 0; i < 2; ++i) {
-    if (r < 0xFFFFFFFFU && mul(r + 1U, r + 1U) <= m) ++r;
-  }
-  const std::uint32_t root = r >> k;
-  return {root, n - mul(root, root)};
+  if (k == 0) return {s, static_cast<std::uint64_t>(r)};
+  const auto root = static_cast<std::uint32_t>(s >> k);
+  return {root, n - std::uint64_t{root} * root};
 }
 
 }  // namespace detail
