@@ -303,6 +303,64 @@ TEST(FixedMath, SinCosWithinTwoLsbOverTheWholeTurn) {
   EXPECT_EQ(st.beyond_one, 0);
 }
 
+namespace {
+// sin_cos as it was before issue 10's fourth round (uint64 round_down_shift, int64 sums
+// and clamps): the reference of the 32-bit form, which must give the same integers.
+fx::SinCosQ30 sin_cos_64bit_form(Angle a) {
+  namespace d = fx::detail;
+  const std::uint32_t th = a.turns_u32;
+  const std::uint32_t quadrant = th >> 30;
+  const std::uint32_t phi = th & 0x3FFFFFFFU;
+  const std::uint32_t k = phi >> 22;
+  const std::uint32_t f = phi & 0x3FFFFFU;
+  const std::uint64_t dl = d::round_down_shift(std::uint64_t{f} * static_cast<std::uint64_t>(d::kPiQ29), 29);
+  const std::uint64_t d2 = d::round_down_shift(dl * dl, 31);
+  constexpr std::uint64_t kSixthQ31 = 357913941;
+  const std::uint64_t d3_6 = d::round_down_shift(d::round_down_shift(d2 * kSixthQ31, 31) * dl, 31);
+  const auto sin_d = static_cast<std::int64_t>(dl - d3_6);
+  const auto one_m_cos_d = static_cast<std::int64_t>(d::round_down_shift(d2, 1));
+  const std::int64_t sa = d::kQuarterSine.v[k];
+  const std::int64_t ca = d::kQuarterSine.v[d::kSinCells - static_cast<int>(k)];
+  const auto clamp1 = [](std::int64_t x) {
+    constexpr std::int64_t kOne = std::int64_t{1} << 30;
+    return x > kOne ? kOne : (x < -kOne ? -kOne : x);
+  };
+  const std::int64_t s = clamp1(sa + d::round_shift_i64(ca * sin_d - sa * one_m_cos_d, 31));
+  const std::int64_t co = clamp1(ca - d::round_shift_i64(sa * sin_d + ca * one_m_cos_d, 31));
+  const auto s32 = static_cast<std::int32_t>(s);
+  const auto c32 = static_cast<std::int32_t>(co);
+  switch (quadrant) {
+    case 0U: return {Fixed<30>::from_raw(s32), Fixed<30>::from_raw(c32)};
+    case 1U: return {Fixed<30>::from_raw(c32), Fixed<30>::from_raw(-s32)};
+    case 2U: return {Fixed<30>::from_raw(-s32), Fixed<30>::from_raw(-c32)};
+    default: return {Fixed<30>::from_raw(-c32), Fixed<30>::from_raw(s32)};
+  }
+}
+}  // namespace
+
+// The 32-bit form of sin_cos gives the integers of the 64-bit one: a sweep over the
+// whole turn (prime stride), both ends of every cell, the quadrant points, random angles.
+TEST(FixedMath, SinCosEqualsThe64BitForm) {
+  long n = 0;
+  auto check = [&n](std::uint32_t u) {
+    const fx::SinCosQ30 a = fx::sin_cos(Angle{u});
+    const fx::SinCosQ30 b = sin_cos_64bit_form(Angle{u});
+    ++n;
+    ASSERT_EQ(a.s.raw(), b.s.raw()) << u;
+    ASSERT_EQ(a.c.raw(), b.c.raw()) << u;
+  };
+  for (std::uint64_t u = 0; u <= 0xFFFFFFFFU; u += 1021U) check(static_cast<std::uint32_t>(u));
+  for (std::uint32_t cell = 0; cell < 1024U; ++cell) {
+    for (std::uint32_t off = 0; off < 64U; ++off) {
+      check((cell << 22) + off);
+      check((cell << 22) + 0x3FFFFFU - off);
+    }
+  }
+  std::mt19937_64 rng(0x5C64U);
+  for (int i = 0; i < 1000000; ++i) check(static_cast<std::uint32_t>(rng()));
+  std::printf("[fixed] sin_cos: %ld angles equal to the 64-bit form\n", n);
+}
+
 TEST(FixedMath, SinCosExactAtTheQuadrantPoints) {
   constexpr std::int32_t kOne = 1 << 30;
   const std::uint32_t q = 0x40000000U;

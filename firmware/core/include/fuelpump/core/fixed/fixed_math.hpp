@@ -222,10 +222,6 @@ constexpr QuarterSineTable make_quarter_sine_table() {
 
 inline constexpr QuarterSineTable kQuarterSine = make_quarter_sine_table();
 
-constexpr std::int64_t clamp_unit_q30(std::int64_t x) {
-  constexpr std::int64_t kOne = std::int64_t{1} << 30;
-  return x > kOne ? kOne : (x < -kOne ? -kOne : x);
-}
 
 }  // namespace detail
 
@@ -242,24 +238,33 @@ constexpr SinCosQ30 sin_cos(Angle a) {
   const std::uint32_t phi = th & 0x3FFFFFFFU;
   const std::uint32_t k = phi >> 22;        // cell, 0..255
   const std::uint32_t f = phi & 0x3FFFFFU;  // offset in the cell, 2^-32 turn
-  // delta = f 2 pi 2^-32 rad, in Q31: f pi (f pi_Q29 < 2^53)
-  const std::uint64_t d = detail::round_down_shift(std::uint64_t{f} * static_cast<std::uint64_t>(detail::kPiQ29), 29);
-  const std::uint64_t d2 = detail::round_down_shift(d * d, 31);  // delta^2, Q31, < 2^17
-  constexpr std::uint64_t kSixthQ31 = 357913941;                // round(2^31 / 6)
-  const std::uint64_t d3_6 = detail::round_down_shift(detail::round_down_shift(d2 * kSixthQ31, 31) * d, 31);
-  const auto sin_d = static_cast<std::int64_t>(d - d3_6);
-  const auto one_m_cos_d = static_cast<std::int64_t>(detail::round_down_shift(d2, 1));
-  const std::int64_t sa = detail::kQuarterSine.v[k];
-  const std::int64_t ca = detail::kQuarterSine.v[detail::kSinCells - static_cast<int>(k)];
-  // products: < 2^30 * 2^24: the sums fit int64 with room
-  // round(x 2^-31), ties away, as round_shift_i64(x, 31) (|x| < 2^55: the add cannot overflow)
-  const auto round31 = [](std::int64_t x) {
-    return detail::floor_shift<31>(x + ((std::int64_t{1} << 30) - (x < 0 ? 1 : 0)));
-  };
-  const std::int64_t s = detail::clamp_unit_q30(sa + round31(ca * sin_d - sa * one_m_cos_d));
-  const std::int64_t co = detail::clamp_unit_q30(ca - round31(sa * sin_d + ca * one_m_cos_d));
-  const auto s32 = static_cast<std::int32_t>(s);
-  const auto c32 = static_cast<std::int32_t>(co);
+  // The integers of the form before issue 10's fourth round (round_down_shift on uint64,
+  // int64 sums and clamps), in 32-bit values where they fit and one UMULL / SMULL per
+  // product: round_down_shift(x, n) = (x + 2^(n-1)) >> n for these x (no overflow);
+  // the ranges are below. Bit for bit the same results (test SinCosEqualsThe64BitForm).
+  const auto umul = [](std::uint32_t x, std::uint32_t y) { return std::uint64_t{x} * y; };
+  // delta = f 2 pi 2^-32 rad, in Q31: f pi (f pi_Q29 < 2^53), d < 2^24
+  const auto d = static_cast<std::uint32_t>((umul(f, static_cast<std::uint32_t>(detail::kPiQ29)) + (1U << 28)) >> 29);
+  const auto d2 = static_cast<std::uint32_t>((umul(d, d) + (1U << 30)) >> 31);  // delta^2, Q31, < 2^17
+  constexpr std::uint32_t kSixthQ31 = 357913941;                             // round(2^31 / 6)
+  const auto d2_6 = static_cast<std::uint32_t>((umul(d2, kSixthQ31) + (1U << 30)) >> 31);  // < 2^15
+  const auto d3_6 = static_cast<std::uint32_t>((umul(d2_6, d) + (1U << 30)) >> 31);        // < 2^8
+  const std::uint32_t sin_d = d - d3_6;               // < 2^24
+  const std::uint32_t one_m_cos_d = (d2 + 1U) >> 1;  // < 2^16
+  const auto sa = static_cast<std::uint32_t>(detail::kQuarterSine.v[k]);  // [0, 2^30]
+  const auto ca = static_cast<std::uint32_t>(detail::kQuarterSine.v[detail::kSinCells - static_cast<int>(k)]);
+  // sin: x = ca sin_d - sa (1 - cos d), |x| < 2^54; round(x 2^-31) ties away as
+  // floor((x + 2^30 - [x < 0]) 2^-31), |.| < 2^23: the low word of the shift is the result
+  const std::int64_t x = static_cast<std::int64_t>(umul(ca, sin_d)) - static_cast<std::int64_t>(umul(sa, one_m_cos_d));
+  const auto rs = static_cast<std::int32_t>(detail::floor_shift<31>(x + ((std::int64_t{1} << 30) - (x < 0 ? 1 : 0))));
+  // cos: y = sa sin_d + ca (1 - cos d) >= 0, < 2^55: round(y 2^-31) = (y + 2^30) >> 31 < 2^24
+  const auto rc = static_cast<std::int32_t>((umul(sa, sin_d) + umul(ca, one_m_cos_d) + (1U << 30)) >> 31);
+  // sa + rs and ca - rc within (-2^24, 2^30 + 2^24): int32, clamped to [-1, 1] there
+  const auto clamp1 = [](std::int32_t v) { return v > (1 << 30) ? (1 << 30) : (v < -(1 << 30) ? -(1 << 30) : v); };
+  const std::int32_t s = clamp1(static_cast<std::int32_t>(sa) + rs);
+  const std::int32_t co = clamp1(static_cast<std::int32_t>(ca) - rc);
+  const std::int32_t s32 = s;
+  const std::int32_t c32 = co;
   switch (quadrant) {
     case 0U: return {Fixed<30>::from_raw(s32), Fixed<30>::from_raw(c32)};
     case 1U: return {Fixed<30>::from_raw(c32), Fixed<30>::from_raw(-s32)};
