@@ -478,7 +478,10 @@ bool svpwm_per_operation(const fx::Volt (&v)[6], fx::Volt vdc, fx::Unit (&duty)[
 // 1/2 + (v + offset)/vdc (in long double, from the same rounded offset) leaves int32.
 // Run under UBSan (host-debug, label firmware): no operation overflows.
 TEST(FixedStages, SvpwmEqualsThePerOperationForm) {
-  const std::int32_t edges[] = {INT32_MIN, INT32_MIN + 1, -(1 << 30), -1, 0, 1, (1 << 30), INT32_MAX - 1, INT32_MAX};
+  // +-2^25, +-2^26: with the 270 V bus (1/vdc odd in Q36) a set (-2^26, 0, 0) puts
+  // v + offset = -2^25 and +2^25, exact ties of the duty's rounding on both sides
+  const std::int32_t edges[] = {INT32_MIN, INT32_MIN + 1, -(1 << 30), -(1 << 26), -(1 << 25), -1, 0, 1,
+                                (1 << 25), (1 << 26), (1 << 30), INT32_MAX - 1, INT32_MAX};
   const std::int32_t buses[] = {INT32_MIN, -1, 0, 1, 2, 1 << 20, (1 << 25), (1 << 25) + 1, 270 << 20, INT32_MAX};
   std::mt19937 rng(29);
   std::uniform_int_distribution<std::int32_t> any(INT32_MIN, INT32_MAX);

@@ -1367,16 +1367,19 @@ class FixedDrive {
       const std::int64_t offset_inv = detail::product(offset, inv_vdc);
       for (int k = 0; k < 3; ++k) {
         const std::int64_t p = detail::product(v[b + k].raw(), inv_vdc) + offset_inv;
-        const std::int64_t dd = kHalf + detail::floor_shift<26>(p + ((std::int64_t{1} << 25) - (p < 0 ? 1 : 0)));
+        // t = p + 2^25 - [p < 0] + kHalf 2^26 (|p| <= 2^62: no overflow), dd = floor(t 2^-26):
+        // kHalf added before the shift (a multiple of 2^26: the same floor). The common case,
+        // dd within [0, 1] (0 <= t < (kOne + 1) 2^26), is one unsigned 64-bit compare and
+        // the low word of the shift; the rest (clamped, or beyond int32) as before.
+        const std::int64_t t = p + ((std::int64_t{1} << 25) + (std::int64_t{kHalf} << 26) - (p < 0 ? 1 : 0));
         std::int32_t dc = 0;
-        if (detail::fits_int32(dd)) {
-          const std::int32_t d32 = static_cast<std::int32_t>(dd);
-          dc = d32 < 0 ? 0 : (d32 > kOne ? kOne : d32);
-          clamped = clamped || (dc != d32);
+        if (static_cast<std::uint64_t>(t) < ((std::uint64_t{kOne} + 1U) << 26)) {
+          dc = static_cast<std::int32_t>(static_cast<std::uint64_t>(t) >> 26);
         } else {
-          detail::bump(c.saturated);
+          const std::int64_t dd = detail::floor_shift<26>(t);
+          clamped = true;                                         // dd < 0 or dd > kOne: the clamp acts
+          if (!detail::fits_int32(dd)) detail::bump(c.saturated);  // beyond int32 before the clamp
           dc = dd < 0 ? 0 : kOne;
-          clamped = true;
         }
         duty[b + k] = Unit::from_raw(dc);
       }
