@@ -96,8 +96,8 @@ TEST(FixedMath, SqrtIsCorrectlyRounded) {
   check_sqrt<62, 62>();   // e = 62
 }
 
-// The fast integer root (normalise, Newton on 1/sqrt, exact fix-up) against the
-// digit-by-digit one it replaced, bit for bit (root and remainder): every power of
+// The fast integer root (normalise, the top half's root by a seed and one Newton step,
+// one Karatsuba step) against the digit-by-digit one, bit for bit (root and remainder): every power of
 // two and its neighbours, squares and their neighbours at every bit length, the
 // top of the range, and random 64-bit values of every bit length.
 TEST(FixedMath, FastIntegerRootEqualsDigitByDigit) {
@@ -132,7 +132,7 @@ TEST(FixedMath, FastIntegerRootEqualsDigitByDigit) {
   }
   // both ends of every seed cell (the top 10 bits of the normalised radicand), with
   // low bits all zero and all one, at every even normalising shift
-  for (std::uint64_t cell = d::kRsqrtSeedFirst; cell < d::kRsqrtSeedFirst + d::kRsqrtSeedCells; ++cell) {
+  for (std::uint64_t cell = d::kSqrtSeedFirst; cell < d::kSqrtSeedFirst + d::kSqrtSeedCells; ++cell) {
     const std::uint64_t lo = cell << 54;
     const std::uint64_t hi = ((cell + 1U) << 54) - 1U;
     for (int shift = 0; shift < 64; shift += 2) {
@@ -148,6 +148,36 @@ TEST(FixedMath, FastIntegerRootEqualsDigitByDigit) {
     check(x >> (i % 64));
   }
   std::printf("[fixed] fast integer root: %ld cases equal to digit by digit\n", n_cases);
+}
+
+// The Karatsuba root's top half (a = the top 32 bits of the normalised radicand): its
+// seed-and-Newton root and the one fix-up must give floor(sqrt(a)) for every a, and the
+// one correction the whole root. Checked against the digit-by-digit root where both
+// are most likely to be off by one: a = s^2 - 1, s^2, s^2 + 2s (the ends of each root's
+// interval) for every 16-bit root s of a normalised a, and a on a stride through
+// [2^30, 2^32), each with the low half 0, all ones and 2^31 (q and the correction at
+// their extremes).
+TEST(FixedMath, KaratsubaTopHalfRootIsExact) {
+  namespace d = fx::detail;
+  long n_cases = 0;
+  auto check = [&n_cases](std::uint64_t a) {
+    for (std::uint64_t lo : {std::uint64_t{0}, std::uint64_t{0xFFFFFFFFU}, std::uint64_t{0x80000000U}}) {
+      const std::uint64_t m = (a << 32) | lo;
+      const d::IsqrtResult x = d::isqrt_floor(m);
+      const d::IsqrtResult y = d::isqrt_floor_digits(m);
+      ++n_cases;
+      ASSERT_EQ(x.root, y.root) << m;
+      ASSERT_EQ(x.rem, y.rem) << m;
+    }
+  };
+  for (std::uint64_t s = 1U << 15; s < (1U << 16); ++s) {
+    check(s * s - 1U < (std::uint64_t{1} << 30) ? (std::uint64_t{1} << 30) : s * s - 1U);
+    check(s * s);
+    check(s * s + 2U * s);
+  }
+  for (std::uint64_t a = std::uint64_t{1} << 30; a < (std::uint64_t{1} << 32); a += 4093U) check(a);
+  check(0xFFFFFFFFU);
+  std::printf("[fixed] Karatsuba root, top half: %ld cases equal to digit by digit\n", n_cases);
 }
 
 TEST(FixedMath, SqrtIsMonotoneAcrossTheWholeRange) {
@@ -271,6 +301,64 @@ TEST(FixedMath, SinCosWithinTwoLsbOverTheWholeTurn) {
   EXPECT_LE(st.max_cos, 2.0L);
   EXPECT_LE(st.max_norm, 4.0L);
   EXPECT_EQ(st.beyond_one, 0);
+}
+
+namespace {
+// sin_cos as it was before issue 10's fourth round (uint64 round_down_shift, int64 sums
+// and clamps): the reference of the 32-bit form, which must give the same integers.
+fx::SinCosQ30 sin_cos_64bit_form(Angle a) {
+  namespace d = fx::detail;
+  const std::uint32_t th = a.turns_u32;
+  const std::uint32_t quadrant = th >> 30;
+  const std::uint32_t phi = th & 0x3FFFFFFFU;
+  const std::uint32_t k = phi >> 22;
+  const std::uint32_t f = phi & 0x3FFFFFU;
+  const std::uint64_t dl = d::round_down_shift(std::uint64_t{f} * static_cast<std::uint64_t>(d::kPiQ29), 29);
+  const std::uint64_t d2 = d::round_down_shift(dl * dl, 31);
+  constexpr std::uint64_t kSixthQ31 = 357913941;
+  const std::uint64_t d3_6 = d::round_down_shift(d::round_down_shift(d2 * kSixthQ31, 31) * dl, 31);
+  const auto sin_d = static_cast<std::int64_t>(dl - d3_6);
+  const auto one_m_cos_d = static_cast<std::int64_t>(d::round_down_shift(d2, 1));
+  const std::int64_t sa = d::kQuarterSine.v[k];
+  const std::int64_t ca = d::kQuarterSine.v[d::kSinCells - static_cast<int>(k)];
+  const auto clamp1 = [](std::int64_t x) {
+    constexpr std::int64_t kOne = std::int64_t{1} << 30;
+    return x > kOne ? kOne : (x < -kOne ? -kOne : x);
+  };
+  const std::int64_t s = clamp1(sa + d::round_shift_i64(ca * sin_d - sa * one_m_cos_d, 31));
+  const std::int64_t co = clamp1(ca - d::round_shift_i64(sa * sin_d + ca * one_m_cos_d, 31));
+  const auto s32 = static_cast<std::int32_t>(s);
+  const auto c32 = static_cast<std::int32_t>(co);
+  switch (quadrant) {
+    case 0U: return {Fixed<30>::from_raw(s32), Fixed<30>::from_raw(c32)};
+    case 1U: return {Fixed<30>::from_raw(c32), Fixed<30>::from_raw(-s32)};
+    case 2U: return {Fixed<30>::from_raw(-s32), Fixed<30>::from_raw(-c32)};
+    default: return {Fixed<30>::from_raw(-c32), Fixed<30>::from_raw(s32)};
+  }
+}
+}  // namespace
+
+// The 32-bit form of sin_cos gives the integers of the 64-bit one: a sweep over the
+// whole turn (prime stride), both ends of every cell, the quadrant points, random angles.
+TEST(FixedMath, SinCosEqualsThe64BitForm) {
+  long n = 0;
+  auto check = [&n](std::uint32_t u) {
+    const fx::SinCosQ30 a = fx::sin_cos(Angle{u});
+    const fx::SinCosQ30 b = sin_cos_64bit_form(Angle{u});
+    ++n;
+    ASSERT_EQ(a.s.raw(), b.s.raw()) << u;
+    ASSERT_EQ(a.c.raw(), b.c.raw()) << u;
+  };
+  for (std::uint64_t u = 0; u <= 0xFFFFFFFFU; u += 1021U) check(static_cast<std::uint32_t>(u));
+  for (std::uint32_t cell = 0; cell < 1024U; ++cell) {
+    for (std::uint32_t off = 0; off < 64U; ++off) {
+      check((cell << 22) + off);
+      check((cell << 22) + 0x3FFFFFU - off);
+    }
+  }
+  std::mt19937_64 rng(0x5C64U);
+  for (int i = 0; i < 1000000; ++i) check(static_cast<std::uint32_t>(rng()));
+  std::printf("[fixed] sin_cos: %ld angles equal to the 64-bit form\n", n);
 }
 
 TEST(FixedMath, SinCosExactAtTheQuadrantPoints) {
