@@ -60,6 +60,53 @@ constexpr double kTf = 50e-6;
 
 }  // namespace
 
+// Acc::add with a shift above 31 (x 2^s can pass 2^63) against the exact sum in 128
+// bits, held at the int64 ends the way add_held holds it: an addend beyond int64 whose
+// sum with the accumulator is in range is added exactly (a sum of the other sign brings
+// it back), one whose sum is beyond is held at that end and counted once.
+template <int Fp, int F>
+void check_wide_adds(std::mt19937_64& rng) {
+  __extension__ typedef __int128 Wide;
+  const Wide lo = INT64_MIN, hi = INT64_MAX;
+  std::uniform_int_distribution<std::int32_t> any(INT32_MIN + 1, INT32_MAX);
+  constexpr int s = Fp - F;
+  const std::int32_t near = static_cast<std::int32_t>(std::min<std::int64_t>(INT32_MAX, (INT64_MAX >> (s - 1)) + 2));
+  std::uniform_int_distribution<std::int32_t> edge(-near, near);
+  for (int run = 0; run < 2000; ++run) {
+    fx::Acc<Fp> a;
+    fx::SatCounter c;
+    Wide ref = 0;
+    std::uint32_t held = 0;
+    for (int k = 0; k < 8; ++k) {
+      const std::int32_t r = (k % 2 == 0) ? edge(rng) : any(rng);
+      const Wide exact = ref + static_cast<Wide>(r) * (static_cast<Wide>(1) << s);
+      if (exact > hi || exact < lo) {
+        ref = exact > hi ? hi : lo;
+        ++held;
+      } else {
+        ref = exact;
+      }
+      a.add(fx::Fixed<F>::from_raw(r), c);
+      ASSERT_EQ(static_cast<Wide>(a.raw()), ref) << "Fp " << Fp << " F " << F << " run " << run << " add " << k;
+      ASSERT_EQ(c.saturated, held) << "Fp " << Fp << " F " << F << " run " << run << " add " << k;
+    }
+  }
+}
+
+TEST(FixedStages, AccWideAddsEqualTheExactHeldSum) {
+  std::mt19937_64 rng(20261222);
+  check_wide_adds<62, 0>(rng);   // s = 62: |x| >= 2 is beyond int64
+  check_wide_adds<60, 10>(rng);  // s = 50
+  check_wide_adds<54, 20>(rng);  // s = 34
+  check_wide_adds<50, 18>(rng);  // s = 32
+  // the case that was wrong: -2^62 + 2 * 2^62 = 2^62, in range, was held at 2^63 - 1
+  fx::Acc<62> a;
+  fx::SatCounter c;
+  a.add(fx::Fixed<0>::from_raw(-1), c).add(fx::Fixed<0>::from_raw(2), c);
+  EXPECT_EQ(a.raw(), std::int64_t{1} << 62);
+  EXPECT_EQ(c.saturated, 0U);
+}
+
 // VSD + Park: one rounding to Q24 per VSD component (<= 3e-8 A), the Q30 sin/cos
 // (<= 2e-9 each, times |i| <= 256 A) and the Park rounding: < 1e-6 A.
 TEST(FixedStages, VsdAndParkMatchDouble) {

@@ -83,10 +83,27 @@ class Acc {
     constexpr int s = Fp - F;
     const std::int64_t r = x.raw();
     if constexpr (s > 31) {  // |x| 2^s can pass 2^63
-      constexpr std::int64_t lim = INT64_MAX >> s;
+      constexpr std::int64_t lim = INT64_MAX >> s;         // |x| <= lim: x 2^s fits int64
+      constexpr std::int64_t lim2 = INT64_MAX >> (s - 1);  // |x| <= lim2: x 2^(s-1) fits int64
       if (r > lim || r < -lim) {
-        detail::bump(c.saturated);
-        acc_ = r > 0 ? INT64_MAX : INT64_MIN;
+        if (r > lim2 || r < -lim2) {
+          // |x 2^s| >= 2^64 > |acc| + 2^63 - 1: the exact sum is beyond the range on x's side
+          detail::bump(c.saturated);
+          acc_ = r > 0 ? INT64_MAX : INT64_MIN;
+          return *this;
+        }
+        // 2^63 <= |x 2^s| < 2^64, yet acc + x 2^s may be in range (acc of the other sign):
+        // add it as two exact halves of one sign. The partial sums move one way, so if the
+        // first is held the exact sum is beyond that end too (held, counted once).
+        const std::int64_t half = r * (std::int64_t{1} << (s - 1));
+        std::int64_t first = 0;
+        if (__builtin_add_overflow(acc_, half, &first)) {
+          detail::bump(c.saturated);
+          acc_ = r > 0 ? INT64_MAX : INT64_MIN;
+          return *this;
+        }
+        acc_ = first;
+        put(half, c);
         return *this;
       }
     }
