@@ -290,6 +290,45 @@ TEST(CovPi, CurrentIntegratorsHoldWhileTheVoltageIsLimited) {
   EXPECT_EQ(held.second, 0.0);
 }
 
+// The speed PI's reference is limited at the slow step, and its integrator holds while
+// the reference sits at that limit with the error pushing further (float and fixed): after
+// 50 slow steps of +500 rad/s error at the 60 A limit, one step of -100 rad/s brings the
+// reference straight back to 58 - 1 = 57 A. A wound-up integrator (+62.5 A) would keep it
+// at 60 A, and the current loop, fed iq = 57 A, would answer with about 40 V on q.
+TEST(CovPi, SpeedIntegratorHoldsWhileTheReferenceIsAtItsLimit) {
+  const fc::DriveConfig<float> cf;
+  fc::CascadedPi<float> pf;
+  pf.configure(cf.pi, static_cast<float>(kTf), static_cast<float>(10 * kTf));
+  fx::SatCounter cfg;
+  fx::FixedCascadedPi pq;
+  pq.configure(cf.pi, kTf, 10 * kTf, cfg);
+  ASSERT_TRUE(cfg.clean());
+  pf.reset(58.0F, 0.0F, 0.0F);
+  pq.reset(q<24>(58.0), fx::Volt::zero(), fx::Volt::zero());
+  fx::SatCounter c;
+  for (int k = 0; k < 50; ++k) {
+    pf.slow_step(500.0F, 0.0F, 60.0F);
+    pq.slow_step(q<20>(500.0), fx::Speed::zero(), q<24>(60.0), c);
+    ASSERT_EQ(pf.iq_ref_A(), 60.0F) << k;
+  }
+  pf.slow_step(0.0F, 100.0F, 60.0F);
+  pq.slow_step(fx::Speed::zero(), q<20>(100.0), q<24>(60.0), c);
+  EXPECT_NEAR(pf.iq_ref_A(), 57.0F, 1e-4);
+  fc::FastInputs<float> in{};
+  in.iq_A = 57.0F;
+  in.u_limit_V = 1000.0F;
+  in.iq_limit_A = 60.0F;
+  fx::FixedFastInputs fin{};
+  fin.iq_A = q<24>(57.0);
+  fin.u_limit_V = q<20>(1000.0);
+  fin.iq_limit_A = q<24>(60.0);
+  const fc::VoltageCommand<float> a = pf.fast_step(in, 0.0F, 270.0F);
+  const fx::FixedVoltageCommand b = pq.fast_step(fin, fx::Amp::zero(), q<20>(270.0), c);
+  EXPECT_NEAR(a.uq_V, 0.0F, 1e-2);
+  EXPECT_NEAR(d(b.uq_V), 0.0, 1e-2);
+  EXPECT_TRUE(c.clean());
+}
+
 TEST(CovSatCounter, TheTotalSaturatesInsteadOfWrapping) {
   fx::SatCounter c;
   c.saturated = UINT32_MAX;
