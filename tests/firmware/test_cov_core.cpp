@@ -248,15 +248,22 @@ TEST(CovFixedSmc, BoundaryLayersMatchTheDoubleLaw) {
   EXPECT_LT(worst, 1e-3);
 }
 
-// The current PIs integrate only while the command is inside the voltage circle.
-TEST(CovPi, CurrentIntegratorsHoldWhileTheVoltageIsLimited) {
+// The float and fixed cascaded PIs of the default gains, side by side.
+class CovPi : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    pf.configure(cf.pi, static_cast<float>(kTf), static_cast<float>(10 * kTf));
+    fx::SatCounter cfg;
+    pq.configure(cf.pi, kTf, 10 * kTf, cfg);
+    ASSERT_TRUE(cfg.clean());
+  }
   const fc::DriveConfig<float> cf;
   fc::CascadedPi<float> pf;
-  pf.configure(cf.pi, static_cast<float>(kTf), static_cast<float>(10 * kTf));
-  fx::SatCounter cfg;
   fx::FixedCascadedPi pq;
-  pq.configure(cf.pi, kTf, 10 * kTf, cfg);
-  ASSERT_TRUE(cfg.clean());
+};
+
+// The current PIs integrate only while the command is inside the voltage circle.
+TEST_F(CovPi, CurrentIntegratorsHoldWhileTheVoltageIsLimited) {
   const auto run = [&](float limit_V) {
     pf.reset(10.0F, 5.0F, 100.0F);
     pq.reset(q<24>(10.0), q<20>(5.0), q<20>(100.0));
@@ -295,14 +302,7 @@ TEST(CovPi, CurrentIntegratorsHoldWhileTheVoltageIsLimited) {
 // 50 slow steps of +500 rad/s error at the 60 A limit, one step of -100 rad/s brings the
 // reference straight back to 58 - 1 = 57 A. A wound-up integrator (+62.5 A) would keep it
 // at 60 A, and the current loop, fed iq = 57 A, would answer with about 40 V on q.
-TEST(CovPi, SpeedIntegratorHoldsWhileTheReferenceIsAtItsLimit) {
-  const fc::DriveConfig<float> cf;
-  fc::CascadedPi<float> pf;
-  pf.configure(cf.pi, static_cast<float>(kTf), static_cast<float>(10 * kTf));
-  fx::SatCounter cfg;
-  fx::FixedCascadedPi pq;
-  pq.configure(cf.pi, kTf, 10 * kTf, cfg);
-  ASSERT_TRUE(cfg.clean());
+TEST_F(CovPi, SpeedIntegratorHoldsWhileTheReferenceIsAtItsLimit) {
   pf.reset(58.0F, 0.0F, 0.0F);
   pq.reset(q<24>(58.0), fx::Volt::zero(), fx::Volt::zero());
   fx::SatCounter c;
