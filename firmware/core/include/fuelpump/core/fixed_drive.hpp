@@ -1084,6 +1084,10 @@ class FixedDrive {
     xy_kp_ = from_double<24>(static_cast<double>(c.xy.kp_V_A), k);
     xy_ki_tf_ = from_double<31>(static_cast<double>(c.xy.ki_V_As) * tf, k);
     half_tf_ = from_double<46>(0.5 * tf, k);
+    delay_a_ = from_double<30>(1.0 - tf * static_cast<double>(mf.R_ohm) / static_cast<double>(mf.L_H), k);
+    delay_b_ = from_double<34>(tf / static_cast<double>(mf.L_H), k);
+    delay_c_ = from_double<34>(tf * p * static_cast<double>(mf.psi_Wb) / static_cast<double>(mf.L_H), k);
+    tf_p_ = from_double<40>(tf * p, k);
     constexpr double two_pi = 6.28318530717958647692;
     ahead_turns_ = from_double<45>((c.compensate_pwm_delay ? 1.5 : 0.5) * p * tf / two_pi, k);
     pole_pairs_ = static_cast<std::uint32_t>(mf.pole_pairs + 0.5F);
@@ -1174,14 +1178,19 @@ class FixedDrive {
     in.id_A = idq.d;
     in.iq_A = idq.q;
     in.mech = mech;
-    const Ohm weL = mul<26>(m_.pL, mech.omega_rad_s, cd);
     if (cfg_.compensate_pwm_delay) {
-      Acc<50> vd;
-      vd.add(u_prev_d_, cd).msub(m_.R, idq.d, cd).mac(weL, idq.q, cd);
-      Acc<50> vq;
-      vq.add(u_prev_q_, cd).msub(m_.R, idq.q, cd).msub(weL, idq.d, cd).msub(m_.ppsi, mech.omega_rad_s, cd);
-      in.id_A = add(idq.d, mul<24>(m_.tf_over_L, vd.result<20>(cd), cd), cd);
-      in.iq_A = add(idq.q, mul<24>(m_.tf_over_L, vq.result<20>(cd), cd), cd);
+      // id + tf/L (u_d - R id + we L iq) as one sum, rounded once:
+      //   (1 - tf R/L) id + (tf/L) u_d + (tf p omega) iq,
+      // and iq + tf/L (u_q - R iq - we L id - p psi omega) as
+      //   (1 - tf R/L) iq + (tf/L) u_q - (tf p omega) id - (tf p psi/L) omega,
+      // every product in Q54 (held and counted beyond int64, as every Acc).
+      const Fixed<30> tf_pw = mul<30>(tf_p_, mech.omega_rad_s, cd);
+      Acc<54> nd;
+      nd.mac(delay_a_, idq.d, cd).mac(delay_b_, u_prev_d_, cd).mac(tf_pw, idq.q, cd);
+      Acc<54> nq;
+      nq.mac(delay_a_, idq.q, cd).mac(delay_b_, u_prev_q_, cd).msub(tf_pw, idq.d, cd).msub(delay_c_, mech.omega_rad_s, cd);
+      in.id_A = nd.result<24>(cd);
+      in.iq_A = nq.result<24>(cd);
       const Accel accel_next = add(mech.accel_rad_s2, mul<15>(m_.kt_over_J, sub(in.iq_A, idq.q, cd), cd), cd);
       Acc<61> dw;
       dw.mac(half_tf_, mech.accel_rad_s2, cd).mac(half_tf_, accel_next, cd);
@@ -1443,6 +1452,10 @@ class FixedDrive {
   Fixed<24> xy_kp_{};
   Fixed<31> xy_ki_tf_{};
   Fixed<46> half_tf_{};
+  Fixed<30> delay_a_{};  // 1 - tf R/L
+  Fixed<34> delay_b_{};  // tf/L
+  Fixed<34> delay_c_{};  // tf p psi/L
+  Fixed<40> tf_p_{};     // tf p
   Fixed<45> ahead_turns_{};
   std::uint32_t pole_pairs_ = 4;
   FixedFlowToSpeed map_{};
