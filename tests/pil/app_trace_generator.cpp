@@ -19,10 +19,9 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "closed_loop.hpp"
+#include "closed_loop_trace.hpp"
 #include "engine_link.hpp"
 #include "fuelpump/app/protocol_link.hpp"
-#include "fuelpump/pil/host_trace_io.hpp"
 #include "fuelpump/pil/kernel.hpp"
 #include "fuelpump/protocol/codec.hpp"
 #include "fuelpump/protocol/e2e.hpp"
@@ -31,6 +30,7 @@
 namespace fs = fuelpump::sim;
 namespace pa = fuelpump::pil::app;
 namespace pr = fuelpump::protocol;
+namespace pt = fuelpump::pil::trace;
 
 namespace {
 
@@ -49,11 +49,7 @@ void put_frame(pa::AppInput& in, const fuelpump::hal::CanFrame& f) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  const char* trace_path = nullptr;
-  std::uint64_t steps = 0;
-  if (!fuelpump::pil::parse_generator_args(argc, argv, trace_path, steps)) return 2;
-  try {
-    fs::Scenario sc = fs::load_scenario(fs::scenario_dir() + "/pil_trace.toml");
+  return pt::generator_main(argc, argv, [&](const char* trace_path, std::uint64_t steps) {
     fs::RunOptions opt;
     opt.controller = static_cast<fuelpump::core::ControllerKind>(FUELPUMP_PIL_CONTROLLER);
     opt.keep_rows = false;
@@ -68,12 +64,12 @@ int main(int argc, char** argv) {
     const auto period_us = static_cast<std::uint64_t>(std::llround(1e6 / pwm_hz));
     const double preview_s =
         static_cast<double>(design.preview_steps) * static_cast<double>(cfg.slow_divider) / pwm_hz;
-    sc.duration_s = static_cast<double>(steps - 1) * period_s;  // run rows = steps
+    const fs::Scenario sc = pt::pil_scenario(steps, period_s);
     if (static_cast<double>(steps) * static_cast<double>(period_us) >= 4294967296.0) {
       throw std::runtime_error("the trace's clock would not fit 32 bits");
     }
 
-    fuelpump::pil::InputTraceWriter<pa::AppInput> trace(trace_path, steps);
+    pt::ClosedLoopTrace<pa::AppInput> trace(trace_path, steps);
     fuelpump::pil::PilKernel& kernel = fuelpump::pil::pil_kernel();
     kernel.reset();
     std::uint64_t k = 0;  // period
@@ -86,10 +82,7 @@ int main(int argc, char** argv) {
     std::uint64_t telemetry_periods = 0;
     opt.on_step = [&](const auto& s, const auto&, const auto& out, const auto&) {
       pa::AppInput in{};
-      std::memcpy(in.i_phase_A, s.i_phase_A, sizeof in.i_phase_A);
-      in.theta_m_rad = s.theta_m_rad;
-      in.vdc_V = s.vdc_V;
-      in.flowmeter_m3_s = s.flowmeter_m3_s;
+      pt::set_float_sample(in, s);
       in.now_us = static_cast<std::uint32_t>(k * period_us);
       if (k % kControlEverySteps == 0) {  // k = 0: the one sent before the loop
         pr::DriveControl c{};
@@ -109,7 +102,7 @@ int main(int argc, char** argv) {
         fuel_counter = pr::next_alive_counter(fuel_counter);
         put_frame(in, f);
       }
-      if (k < steps && !trace.append(in)) throw std::runtime_error("cannot write the trace");
+      trace.append(in);
       pa::AppOutput o{};
       kernel.step(&in, &o);
       const bool enabled = (o.flags & pa::kFlagEnabled) != 0U;
@@ -122,18 +115,11 @@ int main(int argc, char** argv) {
       ++k;
     };
     fs::run_closed_loop(sc, opt);
-    if (k != steps || !trace.finish()) {
-      std::fprintf(stderr, "%s: %llu records for %llu steps\n", argv[0], static_cast<unsigned long long>(k),
-                   static_cast<unsigned long long>(steps));
-      return 1;
-    }
+    if (!trace.finish(argv[0])) return 1;
     std::printf("%s: %llu steps of %s, %llu with command frames, %llu with telemetry, kernel != simulator in %llu\n",
                 argv[1], static_cast<unsigned long long>(steps), fs::controller_name(opt.controller),
                 static_cast<unsigned long long>(command_periods), static_cast<unsigned long long>(telemetry_periods),
                 static_cast<unsigned long long>(mismatches));
     return mismatches == 0 ? 0 : 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
-    return 1;
-  }
+  });
 }

@@ -8,12 +8,10 @@
 // and FixedDriveFloat's bit for bit on every period.
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 
-#include "closed_loop.hpp"
+#include "closed_loop_trace.hpp"
 #include "fuelpump/core/fixed_drive_float.hpp"
-#include "fuelpump/pil/host_trace_io.hpp"
 #include "fuelpump/pil/kernel.hpp"
 #include "fuelpump_preview_gains_default.hpp"
 #include "pil_arith_drive_fixed_kernel.hpp"
@@ -22,16 +20,12 @@ namespace fs = fuelpump::sim;
 namespace fc = fuelpump::core;
 namespace fx = fuelpump::core::fixed;
 namespace pa = fuelpump::pil::arith_drive_fixed;
+namespace pt = fuelpump::pil::trace;
 
 int main(int argc, char** argv) {
-  const char* trace_path = nullptr;
-  std::uint64_t steps = 0;
-  if (!fuelpump::pil::parse_generator_args(argc, argv, trace_path, steps)) return 2;
-  try {
-    fs::Scenario sc = fs::load_scenario(fs::scenario_dir() + "/pil_trace.toml");
-    const double period_s = 50e-6;
-    sc.duration_s = static_cast<double>(steps - 1) * period_s;  // run rows = steps
-    fuelpump::pil::InputTraceWriter<pa::ArithDriveInput> trace(trace_path, steps);
+  return pt::generator_main(argc, argv, [&](const char* trace_path, std::uint64_t steps) {
+    const fs::Scenario sc = pt::pil_scenario(steps);
+    pt::ClosedLoopTrace<pa::ArithDriveInput> trace(trace_path, steps);
     fuelpump::pil::PilKernel& kernel = fuelpump::pil::pil_kernel();
     kernel.reset();
     fs::RunOptions opt;
@@ -42,24 +36,14 @@ int main(int argc, char** argv) {
     cfg.controller = opt.controller;
     cfg.preview = fc::generated::kPreviewGainsDefault;
     ref.configure(cfg);
-    std::uint64_t written = 0, vs_sim = 0, vs_ref = 0, enabled = 0;
+    std::uint64_t vs_sim = 0, vs_ref = 0, enabled = 0;
     opt.on_step = [&](const auto& s, const auto& cmd, const auto& out, const auto&) {
       pa::ArithDriveInput in{};
-      std::memcpy(in.i_phase_A, s.i_phase_A, sizeof in.i_phase_A);
-      in.theta_m_rad = s.theta_m_rad;
-      in.vdc_V = s.vdc_V;
-      in.flowmeter_m3_s = s.flowmeter_m3_s;
-      in.flow_at_horizon_m3_s = cmd.flow_at_horizon_m3_s;
-      in.start_flow_m3_s = static_cast<float>(sc.start_flow_m3_s);
-      in.enable = cmd.enable ? 1U : 0U;
-      if (written < steps && !trace.append(in)) throw std::runtime_error("cannot write the trace");
+      pt::set_float_period(in, s, cmd, sc);
       fc::SensorInputs<float> fs_{};
-      std::memcpy(fs_.i_phase_A, s.i_phase_A, sizeof fs_.i_phase_A);
-      fs_.theta_m_rad = s.theta_m_rad;
-      fs_.vdc_V = s.vdc_V;
-      fs_.flowmeter_m3_s = s.flowmeter_m3_s;
-      if (written == 0) ref.reset_steady(in.start_flow_m3_s, fs_);
-      ++written;
+      pt::set_float_sample(fs_, s);
+      if (trace.written() == 0) ref.reset_steady(in.start_flow_m3_s, fs_);
+      trace.append(in);
       pa::ArithDriveOutput k{};
       kernel.step(&in, &k);
       fc::DriveOutput<float> r{};
@@ -69,19 +53,12 @@ int main(int argc, char** argv) {
       enabled += (k.flags & fuelpump::pil::kFlagEnabled) != 0U ? 1U : 0U;
     };
     fs::run_closed_loop(sc, opt);
-    if (written != steps || !trace.finish()) {
-      std::fprintf(stderr, "%s: %llu records for %llu steps\n", argv[0], static_cast<unsigned long long>(written),
-                   static_cast<unsigned long long>(steps));
-      return 1;
-    }
+    if (!trace.finish(argv[0])) return 1;
     std::printf("%s: %llu steps of %s (the application's fixed path), enabled in %llu, kernel != simulator in %llu,"
                 " kernel != FixedDriveFloat in %llu\n",
                 argv[1], static_cast<unsigned long long>(steps), fs::controller_name(opt.controller),
                 static_cast<unsigned long long>(enabled), static_cast<unsigned long long>(vs_sim),
                 static_cast<unsigned long long>(vs_ref));
     return vs_sim == 0 && vs_ref == 0 && enabled > 0 ? 0 : 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
-    return 1;
-  }
+  });
 }

@@ -8,34 +8,27 @@
 // conversion saturated.
 #include <cstdint>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 
-#include "closed_loop.hpp"
+#include "closed_loop_trace.hpp"
 #include "fuelpump/core/fixed/fixed_float.hpp"
 #include "fuelpump/core/fixed_drive.hpp"
-#include "fuelpump/pil/host_trace_io.hpp"
 #include "fuelpump/pil/kernel.hpp"
 #include "pil_drive_fixed_kernel.hpp"
 
 namespace fs = fuelpump::sim;
 namespace fx = fuelpump::core::fixed;
 namespace pd = fuelpump::pil::drive_fixed;
+namespace pt = fuelpump::pil::trace;
 
 int main(int argc, char** argv) {
-  const char* trace_path = nullptr;
-  std::uint64_t steps = 0;
-  if (!fuelpump::pil::parse_generator_args(argc, argv, trace_path, steps)) return 2;
-  try {
-    fs::Scenario sc = fs::load_scenario(fs::scenario_dir() + "/pil_trace.toml");
-    const double period_s = 50e-6;
-    sc.duration_s = static_cast<double>(steps - 1) * period_s;  // run rows = steps
-    fuelpump::pil::InputTraceWriter<pd::DriveFixedInput> trace(trace_path, steps);
+  return pt::generator_main(argc, argv, [&](const char* trace_path, std::uint64_t steps) {
+    const fs::Scenario sc = pt::pil_scenario(steps);
+    pt::ClosedLoopTrace<pd::DriveFixedInput> trace(trace_path, steps);
     fuelpump::pil::PilKernel& kernel = fuelpump::pil::pil_kernel();
     kernel.reset();
     fx::SatCounter boundary{};
     const std::int32_t start_flow = fx::from_float<40>(static_cast<float>(sc.start_flow_m3_s), boundary).raw();
-    std::uint64_t written = 0;
     std::uint64_t mismatches = 0;
     std::uint64_t limited = 0;
     std::uint32_t events = 0;
@@ -51,8 +44,7 @@ int main(int argc, char** argv) {
       in.flow_at_horizon_q40 = fx::from_float<40>(cmd.flow_at_horizon_m3_s, boundary).raw();
       in.start_flow_q40 = start_flow;
       in.enable = cmd.enable ? 1U : 0U;
-      if (written < steps && !trace.append(in)) throw std::runtime_error("cannot write the trace");
-      ++written;
+      trace.append(in);
       pd::DriveFixedOutput k{};
       kernel.step(&in, &k);
       kernel.record(&k);
@@ -67,19 +59,12 @@ int main(int argc, char** argv) {
       events = k.arithmetic_events;
     };
     fs::run_closed_loop(sc, opt);
-    if (written != steps || !trace.finish()) {
-      std::fprintf(stderr, "%s: %llu records for %llu steps\n", argv[0], static_cast<unsigned long long>(written),
-                   static_cast<unsigned long long>(steps));
-      return 1;
-    }
+    if (!trace.finish(argv[0])) return 1;
     std::printf("%s: %llu steps of %s (fixed), voltage limit active in %llu, kernel != simulator in %llu,"
                 " boundary conversion events %u, arithmetic events in the kernel %u\n",
                 argv[1], static_cast<unsigned long long>(steps), fs::controller_name(opt.controller),
                 static_cast<unsigned long long>(limited), static_cast<unsigned long long>(mismatches),
                 boundary.total(), events);
     return mismatches == 0 && boundary.clean() ? 0 : 1;
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "%s: %s\n", argv[0], e.what());
-    return 1;
-  }
+  });
 }
