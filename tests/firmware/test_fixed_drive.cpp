@@ -702,3 +702,111 @@ TEST(FixedCounters, EventsAreCountedInTheirStage) {
   fd.configure(big);
   EXPECT_GE(fd.counters().config.saturated, 1U);
 }
+
+// The PASMC sliding-mode law's two sums as plain int64 adds (FixedPasmc::bind_motor's range
+// proof, issue 10 fifth round) against the same law with every partial sum held and
+// counted (Acc): equal results and equal counts at every edge of the law's int32 inputs and
+// states (id, iq, w, em1, em2, dem2, v1, v2, s1, s2 at INT32_MIN/MAX, 0, +-1; eps, gam
+// at 0 and their max) for the default gains and motor, plus 2e5 random cases (under UBSan
+// too: a plain sum beyond int64 would be reported there, and would differ from the held one).
+// Also: gains beyond the proof's bounds turn the plain form off (and there the held form
+// does hold a partial sum at the edges: the plain one would have left int64).
+TEST(FixedStages, PasmcPlainSumsEqualTheHeldSums) {
+  const fc::DriveConfig<float> cf;
+  fx::SatCounter cfg;
+  const fx::FixedMotor mq = fx::make_fixed_motor(cf.motor, kTf, cfg);
+  fx::FixedPasmc pq;
+  pq.configure(fc::generated::kPreviewGainsDefault, cf.pasmc, kTf, 10, cfg);
+  ASSERT_TRUE(cfg.clean());
+  pq.bind_motor(mq);
+  std::printf("PASMC plain sums: conditions 2^%.3f <= 2^32 - 1 (Q42), 2^%.3f <= 2^32 - 2 (Q33)\n",
+              std::log2(static_cast<double>(pq.plain_load1())), std::log2(static_cast<double>(pq.plain_load2())));
+  ASSERT_TRUE(pq.plain_sums());
+  using In = fx::FixedPasmc::SlidingIn;
+  const std::int32_t edges[] = {INT32_MIN, INT32_MIN + 1, -1, 0, 1, INT32_MAX - 1, INT32_MAX};
+  long cases = 0, saturated = 0;
+  const auto check = [&](const fx::FixedPasmc& p, const In& x) {
+    fx::SatCounter c_plain, c_held;
+    const auto a = p.sliding_law<fx::PlainSum<42>, fx::PlainSum<33>>(mq, x, c_plain);
+    const auto b = p.sliding_law<fx::Acc<42>, fx::Acc<33>>(mq, x, c_held);
+    ASSERT_EQ(a.q_phi1.raw(), b.q_phi1.raw()) << cases;
+    ASSERT_EQ(a.q_n1.raw(), b.q_n1.raw()) << cases;
+    ASSERT_EQ(a.q_phi2.raw(), b.q_phi2.raw()) << cases;
+    ASSERT_EQ(a.q_n2.raw(), b.q_n2.raw()) << cases;
+    ASSERT_EQ(c_plain.saturated, c_held.saturated) << cases;
+    ++cases;
+    saturated += c_held.saturated > 0U ? 1 : 0;
+  };
+  // the states s1, s2, eps, gam through a PASMC state: set by fast_step is too indirect;
+  // FixedPasmc::set_sliding_state (test hook) sets them directly.
+  const std::int32_t eps1_max = fx::from_double<12>(static_cast<double>(cf.pasmc.eps1_max), cfg).raw();
+  const std::int32_t eps2_max = fx::from_double<1>(static_cast<double>(cf.pasmc.eps2_max), cfg).raw();
+  const std::int32_t gam1_max = fx::from_double<34>(static_cast<double>(cf.pasmc.gam1_max), cfg).raw();
+  const std::int32_t gam2_max = fx::from_double<34>(static_cast<double>(cf.pasmc.gam2_max), cfg).raw();
+  std::mt19937 rng(0x5A5A);
+  for (int n = 0; n < 7 * 7 * 7 * 7 * 7 * 7 * 7 * 2 * 2; ++n) {
+    int r = n;
+    const auto e = [&]() {
+      const std::int32_t v = edges[r % 7];
+      r /= 7;
+      return v;
+    };
+    In x{};
+    x.iq = fx::Amp::from_raw(e());
+    x.omega = fx::Speed::from_raw(e());
+    x.id = fx::Amp::from_raw(e());
+    x.em1 = fx::Amp::from_raw(e());
+    x.dem2 = fx::Accel::from_raw(e());
+    x.em2 = fx::Speed::from_raw(e());
+    const std::int32_t s = e();
+    const bool at_max = (r & 1) != 0;
+    const bool v_max = (r & 2) != 0;
+    x.v1 = fx::ApS::from_raw(v_max ? INT32_MAX : INT32_MIN);
+    x.v2 = fx::Jerk::from_raw(v_max ? INT32_MIN : INT32_MAX);
+    fx::FixedPasmc p = pq;
+    p.set_sliding_state(fx::Amp::from_raw(s), fx::Accel::from_raw(~s), fx::ApS::from_raw(at_max ? eps1_max : 0),
+                        fx::Jerk::from_raw(at_max ? eps2_max : 0), fx::Fixed<34>::from_raw(at_max ? gam1_max : 0),
+                        fx::Fixed<34>::from_raw(at_max ? gam2_max : 0));
+    check(p, x);
+  }
+  for (int n = 0; n < 200000; ++n) {
+    const auto v = [&]() { return static_cast<std::int32_t>(rng()) >> (rng() % 31); };
+    In x{fx::Amp::from_raw(v()), fx::Amp::from_raw(v()),  fx::Speed::from_raw(v()), fx::Amp::from_raw(v()),
+         fx::Speed::from_raw(v()), fx::Accel::from_raw(v()), fx::ApS::from_raw(v()),  fx::Jerk::from_raw(v())};
+    fx::FixedPasmc p = pq;
+    p.set_sliding_state(fx::Amp::from_raw(v()), fx::Accel::from_raw(v()),
+                        fx::ApS::from_raw(static_cast<std::int32_t>(rng() % (static_cast<std::uint32_t>(eps1_max) + 1U))),
+                        fx::Jerk::from_raw(static_cast<std::int32_t>(rng() % (static_cast<std::uint32_t>(eps2_max) + 1U))),
+                        fx::Fixed<34>::from_raw(static_cast<std::int32_t>(rng() % (static_cast<std::uint32_t>(gam1_max) + 1U))),
+                        fx::Fixed<34>::from_raw(static_cast<std::int32_t>(rng() % (static_cast<std::uint32_t>(gam2_max) + 1U))));
+    check(p, x);
+  }
+  std::printf("PASMC plain sums: %ld cases equal to the held sums, %ld of them saturated\n", cases, saturated);
+  EXPECT_GT(saturated, 0);  // the edges do reach the results' saturation (counted alike)
+
+  // gains beyond the proof: k1 and k2 at 8000 /s (Q18 keeps them) with eps_max and gam_max
+  // at their formats' ends: the bound fails, the plain form is off
+  fc::PasmcGains<float> big = cf.pasmc;
+  big.k1 = big.k2 = 8000.0F;
+  big.eps1_max = 5.0e5F;
+  big.gam1_max = big.gam2_max = 0.12F;
+  big.eps2_max = 1.0e9F;
+  fx::FixedPasmc pb;
+  fx::SatCounter cfg_b;
+  pb.configure(fc::generated::kPreviewGainsDefault, big, kTf, 10, cfg_b);
+  pb.bind_motor(mq);
+  std::printf("PASMC plain sums, large gains: conditions 2^%.3f, 2^%.3f\n",
+              std::log2(static_cast<double>(pb.plain_load1())), std::log2(static_cast<double>(pb.plain_load2())));
+  EXPECT_FALSE(pb.plain_sums());
+  In x{fx::Amp::from_raw(INT32_MAX), fx::Amp::from_raw(INT32_MIN), fx::Speed::from_raw(INT32_MAX),
+       fx::Amp::from_raw(INT32_MAX),  fx::Speed::from_raw(INT32_MAX), fx::Accel::from_raw(INT32_MAX),
+       fx::ApS::zero(), fx::Jerk::zero()};
+  pb.set_sliding_state(fx::Amp::from_raw(INT32_MAX), fx::Accel::from_raw(INT32_MAX),
+                       fx::from_double<12>(5.0e5, cfg_b), fx::from_double<1>(1.0e9, cfg_b),
+                       fx::from_double<34>(0.12, cfg_b), fx::from_double<34>(0.12, cfg_b));
+  // the held form holds a partial sum there (counted): a plain sum would have left int64
+  // (not run: that would be the undefined behaviour the proof excludes)
+  fx::SatCounter c_held;
+  (void)pb.sliding_law<fx::Acc<42>, fx::Acc<33>>(mq, x, c_held);
+  EXPECT_GT(c_held.saturated, 0U);
+}

@@ -114,6 +114,16 @@ class Acc {
   constexpr Acc& sub(Fixed<F> x, SatCounter& c) {
     return add(Fixed<F>::from_raw(x.raw() == INT32_MIN ? INT32_MAX : -x.raw()), c);
   }
+  // - 4 a b as two held adds of -2 a b: a b of two int32 lies in [-2^62 + 2^31, 2^62],
+  // so -2 a b in [-2^63, 2^63 - 2^32] fits int64; the sum is held and counted as any other.
+  template <int Fa, int Fb>
+  constexpr Acc& msub4(Fixed<Fa> a, Fixed<Fb> b, SatCounter& c) {
+    static_assert(Fa + Fb + 2 == Fp, "Acc<Fp>::msub4: Fa + Fb + 2 must be Fp");
+    const std::int64_t p2 = -2 * detail::product(a.raw(), b.raw());
+    put(p2, c);
+    put(p2, c);
+    return *this;
+  }
   template <int Fr>
   constexpr Fixed<Fr> result(SatCounter& c) const {
     return Fixed<Fr>::from_raw(detail::round_shift_c<Fp - Fr>(acc_, c));
@@ -122,6 +132,43 @@ class Acc {
 
  private:
   constexpr void put(std::int64_t p, SatCounter& c) { acc_ = detail::add_held(acc_, p, c); }
+  std::int64_t acc_ = 0;
+};
+
+// The same sums as plain int64 adds (one SMLAL per product on the Cortex-M), rounded once
+// by round_shift_product's form (no overflow test of the rounding add). Only where a range
+// proof at the use shows |every partial sum| <= 2^63 - 2^(Fp - Fr) for every input: then it
+// equals Acc<Fp> term by term and result by result (and counts only the result's own
+// saturation, as Acc then does). Used by FixedPasmc's sliding-mode sums (issue 10, fifth round).
+template <int Fp>
+class PlainSum {
+ public:
+  template <int Fa, int Fb>
+  constexpr PlainSum& mac(Fixed<Fa> a, Fixed<Fb> b, SatCounter&) {
+    static_assert(Fa + Fb == Fp, "PlainSum<Fp>::mac: Fa + Fb must be Fp");
+    acc_ += detail::product(a.raw(), b.raw());
+    return *this;
+  }
+  template <int Fa, int Fb>
+  constexpr PlainSum& msub(Fixed<Fa> a, Fixed<Fb> b, SatCounter&) {
+    static_assert(Fa + Fb == Fp, "PlainSum<Fp>::msub: Fa + Fb must be Fp");
+    acc_ -= detail::product(a.raw(), b.raw());
+    return *this;
+  }
+  // - 4 a b: the caller's proof bounds it (|a b| <= 2^61 there)
+  template <int Fa, int Fb>
+  constexpr PlainSum& msub4(Fixed<Fa> a, Fixed<Fb> b, SatCounter&) {
+    static_assert(Fa + Fb + 2 == Fp, "PlainSum<Fp>::msub4: Fa + Fb + 2 must be Fp");
+    acc_ -= 4 * detail::product(a.raw(), b.raw());
+    return *this;
+  }
+  template <int Fr>
+  constexpr Fixed<Fr> result(SatCounter& c) const {
+    return Fixed<Fr>::from_raw(detail::round_shift_product<Fp - Fr>(acc_, c));
+  }
+  constexpr std::int64_t raw() const { return acc_; }
+
+ private:
   std::int64_t acc_ = 0;
 };
 
@@ -641,8 +688,10 @@ class FixedPasmc {
     alpha1_ = from_double<19>(d(g.alpha1), cfg);
     alpha2_ = from_double<21>(d(g.alpha2), cfg);
     lambda2_ = from_double<13>(d(g.lambda2), cfg);
-    k1_ = from_double<19>(d(g.k1), cfg);
-    k2_ = from_double<19>(d(g.k2), cfg);
+    alpha1_q18_ = from_double<18>(d(g.alpha1), cfg);
+    alpha2_q18_ = from_double<18>(d(g.alpha2), cfg);
+    k1_ = from_double<18>(d(g.k1), cfg);
+    k2_ = from_double<18>(d(g.k2), cfg);
     layer1_ = from_double<24>(d(g.layer1_A), cfg);
     layer2_ = from_double<15>(d(g.layer2_rad_s2), cfg);
     inv_layer1_ = from_double<28>(1.0 / d(g.layer1_A), cfg);
@@ -721,17 +770,15 @@ class FixedPasmc {
     s2.add(dem2, c).mac(alpha2_, em2, c).mac(lambda2_, int2_, c);
     s2_ = s2.result<15>(c);
 
-    const FixedFl fl = fl_terms_fixed(m, in.id_A, in.iq_A, in.mech.omega_rad_s, c);
-    const ApS phi1 = add(sub(fl.F1, v1, c), mul<12>(alpha1_, em1, c), c);
-    const Jerk phi2 = add(add(sub(fl.F2, v2, c), mul<1>(alpha2_, dem2, c), c), mul<1>(lambda2_, em2, c), c);
-    const ApS k_sw1 = add(eps1_, mul<12>(gam1_, abs(phi1, c), c), c);
-    const Jerk k_sw2 = add(eps2_, mul<1>(gam2_, abs(phi2, c), c), c);
-    const ApS sw1 = mul<12>(k_sw1, sat_ratio(s1_, inv_layer1_), c);
-    const Jerk sw2 = mul<1>(k_sw2, sat_ratio(s2_, inv_layer2_), c);
-    const ApS n1 = add(add(phi1, mul<12>(k1_, s1_, c), c), sw1, c);
-    const Jerk n2 = add(add(phi2, mul<1>(k2_, s2_, c), c), sw2, c);
-    const Volt u1 = neg(mul<20>(n1, m.L, c), c);  // Eq.(27): / G11 = * L
-    const Volt u2 = neg(mul<20>(n2, m.inv_G22, c), c);
+    const SlidingIn x{in.id_A, in.iq_A, in.mech.omega_rad_s, em1, em2, dem2, v1, v2};
+    // the plain sums with the constants they were proven for (bind_motor's copy: FixedDrive
+    // binds the m it passes here), else the held sums with m's
+    const SlidingLaw law = plain_sums_ ? sliding_law<PlainSum<42>, PlainSum<33>>(bound_motor_, x, c)
+                                       : sliding_law<Acc<42>, Acc<33>>(m, x, c);
+    const ApS phi1 = law.q_phi1;  // -phi1, -phi2: only their magnitudes are used below
+    const Jerk phi2 = law.q_phi2;
+    const Volt u1 = mul<20>(law.q_n1, m.L, c);  // Eq.(27): u1 = -n1 / G11 = (-n1) L
+    const Volt u2 = mul<20>(law.q_n2, m.inv_G22, c);
 
     Volt uq_bounded = u2;
     const FixedUqWindow uq_window = uq_error_.window(m, in, weL, c);
@@ -769,6 +816,92 @@ class FixedPasmc {
     last_v2_ = v2;
     return cmd;
   }
+
+  // The sliding-mode law's two sums (issue 10, fifth round), negated (q = -phi, -n: |phi|
+  // is what k_sw and the adaptation use, and u = -n / G = q_n / G needs no negation):
+  //   S1 = R/L id - we iq - alpha1 em1                          Q42 (F1 = -R/L id + we iq)
+  //   -phi1 = round(S1) + v1,   -n1 = round(S1 - k1 s1 - k_sw1 sat(s1 / layer1)) + v1   Q12
+  //   S2 = f2_iq iq - f2_w w + f2_wid (w id) - alpha2 dem2 - lambda2 em2   Q33 (F2 likewise)
+  //   -phi2 = round(S2) + v2,   -n2 = round(S2 - k2 s2 - 4 k_sw2 sat(s2 / layer2)) + v2  Q1
+  // n continues phi's exact sum; v (an integer of the result format) is added after the
+  // rounding, saturated (as v + round(S), equal to round(S + v) but at exact ties whose sign
+  // v flips). Four roundings and two saturating adds where the per-operation form had 14
+  // roundings and 12 saturating adds/subtractions.
+  struct SlidingIn {
+    Amp id, iq;
+    Speed omega;
+    Amp em1;
+    Speed em2;
+    Accel dem2;
+    ApS v1;
+    Jerk v2;
+  };
+  struct SlidingLaw {
+    ApS q_phi1, q_n1;
+    Jerk q_phi2, q_n2;
+  };
+  template <typename Sum1, typename Sum2>
+  __attribute__((always_inline)) SlidingLaw sliding_law(const FixedMotor& m, const SlidingIn& x, SatCounter& c) const {
+    const ESpeed we = mul<18>(m.p, x.omega, c);
+    Sum1 a1;
+    a1.mac(m.R_over_L, x.id, c).msub(we, x.iq, c).msub(alpha1_q18_, x.em1, c);
+    const ApS q_phi1 = add(a1.template result<12>(c), x.v1, c);
+    const Fixed<14> wid = mul<14>(x.omega, x.id, c);
+    Sum2 a2;
+    a2.mac(m.f2_iq, x.iq, c).msub(m.f2_w, x.omega, c).mac(m.f2_wid, wid, c);
+    a2.msub(alpha2_q18_, x.dem2, c).msub(lambda2_, x.em2, c);
+    const Jerk q_phi2 = add(a2.template result<1>(c), x.v2, c);
+    const ApS k_sw1 = add(eps1_, mul<12>(gam1_, abs(q_phi1, c), c), c);
+    const Jerk k_sw2 = add(eps2_, mul<1>(gam2_, abs(q_phi2, c), c), c);
+    a1.msub(k1_, s1_, c).msub(k_sw1, sat_ratio(s1_, inv_layer1_), c);
+    a2.msub(k2_, s2_, c).msub4(k_sw2, sat_ratio(s2_, inv_layer2_), c);
+    return {q_phi1, add(a1.template result<12>(c), x.v1, c), q_phi2, add(a2.template result<1>(c), x.v2, c)};
+  }
+
+  // The range proof of the plain sums (PlainSum: no overflow test per add), checked once
+  // for the motor's and the gains' constants; fast_step takes the plain form only when it
+  // holds, else the held form (Acc), exact or counted for any constants. Every other
+  // factor is an int32 of any value (|x| <= 2^31), except:
+  //   |sat()| <= 2^30 (Q30, clamped to +-1);
+  //   |k_sw| <= K = min(2^31, |eps_max| + floor(|gam_max| / 8) + 1): eps and gam stay
+  //   within [0, max] (or at max when max < 0: adapt's clamp), mul<12|1>(gam (Q34), |q|
+  //   (Q12|Q1), |q| < 2^31) is round(gam |q| 2^-34) <= floor(|gam_max| / 8) + 1, and the
+  //   saturating add keeps the bound.
+  // Every partial sum is within the sum of the bounds of all the terms (raw values R):
+  //   Q42: 2^31 (|R/L| + |alpha1| + |k1|) + 2^62 (we iq) + 2^30 K1 <= 2^63 - 1 - 2^29
+  //        <=> 2 (|R/L| + |alpha1| + |k1|) + K1 <= 2^32 - 1
+  //   Q33: 2^31 (|f2_iq| + |f2_w| + |f2_wid| + |alpha2| + |lambda2| + |k2|) + 2^32 K2
+  //        <= 2^63 - 1 - 2^31  <=>  (the sum of the six) + 2 K2 <= 2^32 - 2
+  // (so the rounding add, 2^29 resp. 2^31, stays in range too). Checked exactly in uint64
+  // (each side < 2^35). The default gains and motor use 2^30.70 of 2^32 - 1 and
+  // 2^31.99 of 2^32 - 2 (test FixedStages.PasmcPlainSumsEqualTheHeldSums, which also
+  // compares the two forms at every edge of the inputs).
+  void bind_motor(const FixedMotor& m) {
+    const auto mag = [](auto f) { return detail::magnitude(f.raw()); };
+    const auto k_bound = [&](auto eps_max, Fixed<34> gam_max) {
+      const std::uint64_t k = mag(eps_max) + mag(gam_max) / 8U + 1U;
+      return k < detail::kTwo31 ? k : detail::kTwo31;
+    };
+    load1_ = 2U * (mag(m.R_over_L) + mag(alpha1_q18_) + mag(k1_)) + k_bound(eps1_max_, gam1_max_);
+    load2_ = mag(m.f2_iq) + mag(m.f2_w) + mag(m.f2_wid) + mag(alpha2_q18_) + mag(lambda2_) + mag(k2_) +
+             2U * k_bound(eps2_max_, gam2_max_);
+    constexpr std::uint64_t two32 = std::uint64_t{1} << 32;
+    plain_sums_ = load1_ <= two32 - 1U && load2_ <= two32 - 2U;
+    bound_motor_ = m;
+  }
+  bool plain_sums() const { return plain_sums_; }
+  // test hook: the law's states (s1, s2, eps, gam) as a step would leave them
+  void set_sliding_state(Amp s1, Accel s2, ApS eps1, Jerk eps2, Fixed<34> gam1, Fixed<34> gam2) {
+    s1_ = s1;
+    s2_ = s2;
+    eps1_ = eps1;
+    eps2_ = eps2;
+    gam1_ = gam1;
+    gam2_ = gam2;
+  }
+  // the two sides of the proof's conditions (<= 2^32 - 1, <= 2^32 - 2)
+  std::uint64_t plain_load1() const { return load1_; }
+  std::uint64_t plain_load2() const { return load2_; }
 
   FixedPasmcTelemetry telemetry() const {
     return {ym1_, ym2_, ym3_, last_v1_, last_v2_, s1_, s2_, eps1_, eps2_, gam1_, gam2_};
@@ -857,8 +990,12 @@ class FixedPasmc {
   Fixed<14> fz12_{};
   Fixed<23> fp01_[kMaxPreviewSteps]{};
   Fixed<9> fp11_[kMaxPreviewSteps]{};
-  Fixed<19> alpha1_{}, k1_{}, k2_{};
+  Fixed<19> alpha1_{};
   Fixed<21> alpha2_{};
+  Fixed<18> alpha1_q18_{}, alpha2_q18_{}, k1_{}, k2_{};  // the gains of the Q42 / Q33 sums
+  bool plain_sums_ = false;                // bind_motor(): the range proof holds
+  std::uint64_t load1_ = 0, load2_ = 0;    // its conditions' left sides
+  FixedMotor bound_motor_{};               // the constants it holds for (the plain sums use these)
   Fixed<13> lambda2_{};
   Amp layer1_{};
   Accel layer2_{};
@@ -1094,6 +1231,7 @@ class FixedDrive {
     ref_.configure(mprev, lead, shaping_pole, ts, map_, c.preview.preview_steps, k);
     observer_.configure(exp_of(-two_pi * static_cast<double>(c.observer_bandwidth_hz) * tf), tf, k);
     pasmc_.configure(c.preview, c.pasmc, tf, c.slow_divider, k);
+    pasmc_.bind_motor(m_);  // the range proof of its plain sums (FixedPasmc::bind_motor)
     smc_.configure(c.smc, tf, k);
     pi_.configure(c.pi, tf, ts, k);
     fw_.configure(c.limits, c.fw, ts, k);
