@@ -781,7 +781,58 @@ TEST(FixedStages, PasmcPlainSumsEqualTheHeldSums) {
                         fx::Fixed<34>::from_raw(static_cast<std::int32_t>(rng() % (static_cast<std::uint32_t>(gam2_max) + 1U))));
     check(p, x);
   }
-  std::printf("PASMC plain sums: %ld cases equal to the held sums, %ld of them saturated\n", cases, saturated);
+  // s2 (Q41) likewise, every edge of dem2, em2, int2 and a stride through them
+  long s2_cases = 0;
+  for (const std::int32_t i2 : edges) {
+    fx::FixedPasmc p = pq;
+    p.set_int2(fx::Fixed<28>::from_raw(i2));
+    for (std::int64_t a = INT32_MIN; a <= INT32_MAX; a += 65537 * 257) {
+      for (const std::int32_t b : edges) {
+        for (const std::int32_t da : {static_cast<std::int32_t>(a), b}) {
+          fx::SatCounter c_plain, c_held;
+          const fx::Accel x = p.surface2<fx::PlainSum<41>>(fx::Accel::from_raw(da), fx::Speed::from_raw(b), c_plain);
+          const fx::Accel y = p.surface2<fx::Acc<41>>(fx::Accel::from_raw(da), fx::Speed::from_raw(b), c_held);
+          ASSERT_EQ(x.raw(), y.raw()) << i2 << " " << da << " " << b;
+          ASSERT_EQ(c_plain.saturated, c_held.saturated);
+          ++s2_cases;
+        }
+      }
+    }
+  }
+  // the acceleration bounds (Q44) and the model speed step (Q60) likewise: every edge
+  // combination of their int32 inputs and a stride
+  long other_cases = 0;
+  std::vector<std::int32_t> grid(std::begin(edges), std::end(edges));
+  for (std::int64_t a = INT32_MIN; a <= INT32_MAX; a += 33554467) grid.push_back(static_cast<std::int32_t>(a));
+  for (const std::int32_t i : grid) {
+    for (const std::int32_t w : grid) {
+      for (const std::int32_t t : grid) {
+        fx::SatCounter c_plain, c_held;
+        const auto a = fx::FixedPasmc::accel_bounds_with<fx::PlainSum<44>>(mq, fx::Amp::from_raw(i), fx::Speed::from_raw(w),
+                                                                          fx::Torque::from_raw(t), c_plain);
+        const auto b = fx::FixedPasmc::accel_bounds(mq, fx::Amp::from_raw(i), fx::Speed::from_raw(w),
+                                                    fx::Torque::from_raw(t), c_held);
+        ASSERT_EQ(a.lo.raw(), b.lo.raw()) << i << " " << w << " " << t;
+        ASSERT_EQ(a.hi.raw(), b.hi.raw()) << i << " " << w << " " << t;
+        ASSERT_EQ(c_plain.saturated, c_held.saturated);
+        ++other_cases;
+      }
+      fx::FixedPasmc p = pq;
+      p.set_ym3(fx::Accel::from_raw(i));
+      fx::SatCounter c_plain, c_held;
+      ASSERT_EQ(p.model_speed_step<fx::PlainSum<60>>(fx::Jerk::from_raw(w), c_plain).raw(),
+                p.model_speed_step<fx::Acc<60>>(fx::Jerk::from_raw(w), c_held).raw())
+          << i << " " << w;
+      ASSERT_EQ(c_plain.saturated, c_held.saturated);
+      ++other_cases;
+    }
+  }
+  std::printf("PASMC plain sums: %ld cases equal to the held sums, %ld of them saturated; s2: %ld cases; "
+              "acceleration bounds, model speed step: %ld cases\n",
+              cases, saturated, s2_cases, other_cases);
+  std::printf("PASMC plain sums: conditions s2 2^%.3f, bounds 2^%.3f (<= 2^32 - 1), speed step 2^%.3f (<= 2^32 - 257)\n",
+              std::log2(static_cast<double>(pq.plain_load3())), std::log2(static_cast<double>(pq.plain_load4())),
+              std::log2(static_cast<double>(pq.plain_load5())));
   EXPECT_GT(saturated, 0);  // the edges do reach the results' saturation (counted alike)
 
   // gains beyond the proof: k1 and k2 at 8000 /s (Q18 keeps them) with eps_max and gam_max

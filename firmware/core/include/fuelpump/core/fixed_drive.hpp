@@ -155,6 +155,13 @@ class PlainSum {
     acc_ -= detail::product(a.raw(), b.raw());
     return *this;
   }
+  // + x 2^(Fp - F), exact for Fp - F <= 31 (|.| <= 2^62)
+  template <int F>
+  constexpr PlainSum& add(Fixed<F> x, SatCounter&) {
+    static_assert(Fp >= F && Fp - F <= 31, "PlainSum<Fp>::add: needs 0 <= Fp - F <= 31");
+    acc_ += std::int64_t{x.raw()} * (std::int64_t{1} << (Fp - F));
+    return *this;
+  }
   // - 4 a b: the caller's proof bounds it (|a b| <= 2^61 there)
   template <int Fa, int Fb>
   constexpr PlainSum& msub4(Fixed<Fa> a, Fixed<Fb> b, SatCounter&) {
@@ -756,7 +763,9 @@ class FixedPasmc {
 
   FixedVoltageCommand fast_step(const FixedMotor& m, const FixedFastInputs& in, Ohm weL, SatCounter& c) {
     // current limit on the model's acceleration
-    const AccelBounds bounds = accel_bounds(m, in.iq_limit_A, ym2_, in.mech.load_torque_Nm, c);
+    const AccelBounds bounds = plain_sums_ ? accel_bounds_with<PlainSum<44>>(bound_motor_, in.iq_limit_A, ym2_,
+                                                                             in.mech.load_torque_Nm, c)
+                                           : accel_bounds(m, in.iq_limit_A, ym2_, in.mech.load_torque_Nm, c);
     const Fixed<14> a_hi = bounds.hi;
     const Fixed<14> a_lo = bounds.lo;
     ApS v1 = v1_;
@@ -766,9 +775,8 @@ class FixedPasmc {
     const Speed em2 = sub(in.mech.omega_rad_s, ym2_, c);
     const Accel dem2 = sub(in.mech.accel_rad_s2, ym3_, c);
     s1_ = add(em1, mul<24>(alpha1_, int1_, c), c);
-    Acc<41> s2;
-    s2.add(dem2, c).mac(alpha2_, em2, c).mac(lambda2_, int2_, c);
-    s2_ = s2.result<15>(c);
+    // s2 in Q41: plain when bind_motor's proof holds (plain_sums_), else held
+    s2_ = plain_sums_ ? surface2<PlainSum<41>>(dem2, em2, c) : surface2<Acc<41>>(dem2, em2, c);
 
     const SlidingIn x{in.id_A, in.iq_A, in.mech.omega_rad_s, em1, em2, dem2, v1, v2};
     // the plain sums with the constants they were proven for (bind_motor's copy: FixedDrive
@@ -787,8 +795,10 @@ class FixedPasmc {
     uq_error_.applied(cmd.uq_V);
     cmd.demand_V = hypot_of(u1, u2, c);
     const bool limited = cmd.limited || current_limited;
-    v1 = add(v1, mul<12>(m.G11, sub(cmd.ud_V, u1, c), c), c);
-    v2 = add(v2, mul<1>(m.G22, sub(cmd.uq_V, u2, c), c), c);
+    // the limiters' corrections of v; none when the command is the law's own (the common
+    // case: a zero difference adds exactly nothing, so skipping it is the same integers)
+    if (cmd.ud_V != u1) v1 = add(v1, mul<12>(m.G11, sub(cmd.ud_V, u1, c), c), c);
+    if (cmd.uq_V != u2) v2 = add(v2, mul<1>(m.G22, sub(cmd.uq_V, u2, c), c), c);
 
     if (!limited) {
       int1_ = add(int1_, mul<34>(tf_, em1, c), c);
@@ -798,9 +808,7 @@ class FixedPasmc {
     }
 
     ym1_ = add(ym1_, mul<24>(tf_, v1, c), c);
-    Acc<60> dy2;
-    dy2.mac(tf_, ym3_, c).mac(half_tf2_, v2, c);
-    ym2_ = add(ym2_, dy2.result<20>(c), c);
+    ym2_ = add(ym2_, plain_sums_ ? model_speed_step<PlainSum<60>>(v2, c) : model_speed_step<Acc<60>>(v2, c), c);
     ym3_ = add(ym3_, mul<15>(tf_, v2, c), c);
     if (current_limited && sign_int(sub(ym3_, in.mech.accel_rad_s2, c)) == sign_int(sub(uq_bounded, u2, c))) {
       ym3_ = in.mech.accel_rad_s2;
@@ -872,6 +880,11 @@ class FixedPasmc {
   //        <=> 2 (|R/L| + |alpha1| + |k1|) + K1 <= 2^32 - 1
   //   Q33: 2^31 (|f2_iq| + |f2_w| + |f2_wid| + |alpha2| + |lambda2| + |k2|) + 2^32 K2
   //        <= 2^63 - 1 - 2^31  <=>  (the sum of the six) + 2 K2 <= 2^32 - 2
+  //   s2, Q41: 2^26 2^31 (dem2) + 2^31 (|alpha2| + |lambda2|) (em2, int2) <= 2^63 - 1 - 2^25
+  //        <=> 2^26 + |alpha2| + |lambda2| <= 2^32 - 1   (alpha2 Q21, lambda2 Q13)
+  //   acceleration bounds, Q44: 2^31 (|B/J| + |1/J| + |Kt/J|) <= 2^63 - 1 - 2^29
+  //        <=> |B/J| + |1/J| + |Kt/J| <= 2^32 - 1
+  //   model speed step, Q60: 2^31 (|tf| + |tf^2/2|) <= 2^63 - 1 - 2^39  <=>  ... <= 2^32 - 257
   // (so the rounding add, 2^29 resp. 2^31, stays in range too). Checked exactly in uint64
   // (each side < 2^35). The default gains and motor use 2^30.70 of 2^32 - 1 and
   // 2^31.99 of 2^32 - 2 (test FixedStages.PasmcPlainSumsEqualTheHeldSums, which also
@@ -886,10 +899,30 @@ class FixedPasmc {
     load2_ = mag(m.f2_iq) + mag(m.f2_w) + mag(m.f2_wid) + mag(alpha2_q18_) + mag(lambda2_) + mag(k2_) +
              2U * k_bound(eps2_max_, gam2_max_);
     constexpr std::uint64_t two32 = std::uint64_t{1} << 32;
-    plain_sums_ = load1_ <= two32 - 1U && load2_ <= two32 - 2U;
+    load3_ = (std::uint64_t{1} << 26) + mag(alpha2_) + mag(lambda2_);
+    load4_ = mag(m.B_over_J) + mag(m.inv_J) + mag(m.kt_over_J);
+    load5_ = mag(tf_) + mag(half_tf2_);
+    plain_sums_ = load1_ <= two32 - 1U && load2_ <= two32 - 2U && load3_ <= two32 - 1U && load4_ <= two32 - 1U &&
+                  load5_ <= two32 - 257U;
     bound_motor_ = m;
   }
   bool plain_sums() const { return plain_sums_; }
+  // s2 = dem2 + alpha2 em2 + lambda2 int2 (Eq. 25 + the integral term), one Q41 sum
+  template <typename Sum>
+  Accel surface2(Accel dem2, Speed em2, SatCounter& c) const {
+    Sum s2;
+    s2.add(dem2, c).mac(alpha2_, em2, c).mac(lambda2_, int2_, c);
+    return s2.template result<15>(c);
+  }
+  // tf ym3 + tf^2/2 v2, the model speed's step, one Q60 sum rounded to Q20
+  template <typename Sum>
+  Speed model_speed_step(Jerk v2, SatCounter& c) const {
+    Sum dy2;
+    dy2.mac(tf_, ym3_, c).mac(half_tf2_, v2, c);
+    return dy2.template result<20>(c);
+  }
+  void set_int2(Fixed<28> int2) { int2_ = int2; }  // test hook
+  void set_ym3(Accel ym3) { ym3_ = ym3; }          // test hook
   // test hook: the law's states (s1, s2, eps, gam) as a step would leave them
   void set_sliding_state(Amp s1, Accel s2, ApS eps1, Jerk eps2, Fixed<34> gam1, Fixed<34> gam2) {
     s1_ = s1;
@@ -899,9 +932,12 @@ class FixedPasmc {
     gam1_ = gam1;
     gam2_ = gam2;
   }
-  // the two sides of the proof's conditions (<= 2^32 - 1, <= 2^32 - 2)
+  // the left sides of the proof's conditions (<= 2^32 - 1, - 2, - 1, - 1, - 257)
   std::uint64_t plain_load1() const { return load1_; }
   std::uint64_t plain_load2() const { return load2_; }
+  std::uint64_t plain_load3() const { return load3_; }
+  std::uint64_t plain_load4() const { return load4_; }
+  std::uint64_t plain_load5() const { return load5_; }
 
   FixedPasmcTelemetry telemetry() const {
     return {ym1_, ym2_, ym3_, last_v1_, last_v2_, s1_, s2_, eps1_, eps2_, gam1_, gam2_};
@@ -947,13 +983,18 @@ class FixedPasmc {
     Fixed<14> lo, hi;
   };
   static AccelBounds accel_bounds(const FixedMotor& m, Amp iq_limit, Speed ym2, Torque load, SatCounter& c) {
-    Acc<44> common;
+    return accel_bounds_with<Acc<44>>(m, iq_limit, ym2, load, c);
+  }
+  // the same with Sum's adds: Acc (held, above) or PlainSum where bind_motor's proof holds
+  template <typename Sum>
+  static AccelBounds accel_bounds_with(const FixedMotor& m, Amp iq_limit, Speed ym2, Torque load, SatCounter& c) {
+    Sum common;
     common.msub(m.B_over_J, ym2, c).msub(m.inv_J, load, c);
-    Acc<44> hi = common;
+    Sum hi = common;
     hi.mac(m.kt_over_J, iq_limit, c);
-    Acc<44> lo = common;
+    Sum lo = common;
     lo.msub(m.kt_over_J, iq_limit, c);
-    return {lo.result<14>(c), hi.result<14>(c)};
+    return {lo.template result<14>(c), hi.template result<14>(c)};
   }
 
  private:
@@ -994,7 +1035,7 @@ class FixedPasmc {
   Fixed<21> alpha2_{};
   Fixed<18> alpha1_q18_{}, alpha2_q18_{}, k1_{}, k2_{};  // the gains of the Q42 / Q33 sums
   bool plain_sums_ = false;                // bind_motor(): the range proof holds
-  std::uint64_t load1_ = 0, load2_ = 0;    // its conditions' left sides
+  std::uint64_t load1_ = 0, load2_ = 0, load3_ = 0, load4_ = 0, load5_ = 0;  // its conditions' left sides
   FixedMotor bound_motor_{};               // the constants it holds for (the plain sums use these)
   Fixed<13> lambda2_{};
   Amp layer1_{};
