@@ -830,9 +830,41 @@ TEST(FixedStages, PasmcPlainSumsEqualTheHeldSums) {
   std::printf("PASMC plain sums: %ld cases equal to the held sums, %ld of them saturated; s2: %ld cases; "
               "acceleration bounds, model speed step: %ld cases\n",
               cases, saturated, s2_cases, other_cases);
-  std::printf("PASMC plain sums: conditions s2 2^%.3f, bounds 2^%.3f (<= 2^32 - 1), speed step 2^%.3f (<= 2^32 - 257)\n",
+  std::printf("PASMC plain sums: conditions s2 2^%.3f, bounds 2^%.3f (<= 2^32 - 1), speed step 2^%.3f (<= 2^32 - 257), "
+              "back EMF 2^%.3f (<= 2^31 - 1)\n",
               std::log2(static_cast<double>(pq.plain_load3())), std::log2(static_cast<double>(pq.plain_load4())),
-              std::log2(static_cast<double>(pq.plain_load5())));
+              std::log2(static_cast<double>(pq.plain_load5())), std::log2(static_cast<double>(pq.plain_load6())));
+  // the current window's back EMF (FixedUqModelError::window, plain_emf): two steps (the
+  // second one primed, so the model error moves) at every edge of iq, id, w, weL
+  long window_cases = 0;
+  for (const std::int32_t i : grid) {
+    for (const std::int32_t d : edges) {
+      for (const std::int32_t w : edges) {
+        for (const std::int32_t l : edges) {
+          fx::FixedFastInputs in{};
+          in.iq_A = fx::Amp::from_raw(i);
+          in.id_A = fx::Amp::from_raw(d);
+          in.mech.omega_rad_s = fx::Speed::from_raw(w);
+          in.iq_limit_A = fx::from_double<24>(58.0, cfg);
+          fx::FixedUqModelError e_plain, e_held;
+          fx::SatCounter c_plain, c_held;
+          for (int k = 0; k < 2; ++k) {
+            const fx::FixedUqWindow a = e_plain.window(mq, in, fx::Ohm::from_raw(l), c_plain, true);
+            const fx::FixedUqWindow b = e_held.window(mq, in, fx::Ohm::from_raw(l), c_held, false);
+            ASSERT_EQ(a.lo_q50, b.lo_q50) << i << " " << d << " " << w << " " << l;
+            ASSERT_EQ(a.hi_q50, b.hi_q50) << i << " " << d << " " << w << " " << l;
+            ASSERT_EQ(e_plain.error_V().raw(), e_held.error_V().raw());
+            e_plain.applied(fx::Volt::from_raw(l));
+            e_held.applied(fx::Volt::from_raw(l));
+            in.iq_A = fx::Amp::from_raw(~i);
+          }
+          ASSERT_EQ(c_plain.saturated, c_held.saturated);
+          ++window_cases;
+        }
+      }
+    }
+  }
+  std::printf("PASMC plain sums: current window's back EMF, %ld two-step cases equal\n", window_cases);
   EXPECT_GT(saturated, 0);  // the edges do reach the results' saturation (counted alike)
 
   // gains beyond the proof: k1 and k2 at 8000 /s (Q18 keeps them) with eps_max and gam_max

@@ -544,11 +544,12 @@ struct FixedUqWindow {
 inline std::int64_t volt_q50(Volt v) { return std::int64_t{v.raw()} * (std::int64_t{1} << 30); }  // |v| < 2^61
 
 // UqModelError (controller_io.hpp) in integers: the same residual, low-pass, bound
-// and window. Sums in Q50 (volts, exact): with |iq| < 128 A, L/Tf < 32 Ohm, the back
-// EMF below 2^11 V and |uq| < 2^11 V, center and prediction stay below 2^62.6 and
-// the window below 2^62.8; the residual, the one difference that could pass 2^63
-// (opposite extremes two steps running), is held and counted. The estimate is a
-// Volt (Q20): the low-pass as round((r - e) / 4), the residual bounded before it.
+// and window. Sums in Q50 (volts, exact): the center (back EMF - L/tf iq) held within
+// +-2^61 (counted), so with |uq| < 2^61, |L/tf iq_limit| <= 2^62 and |2 e| <= 2^58 the
+// prediction and the window stay in int64 for any input; the residual, the one
+// difference that could pass 2^63 (opposite extremes two steps running), is held and
+// counted. The estimate is a Volt (Q20): the low-pass as round((r - e) / 4) from the
+// residual in Q50, bounded to +-100 V before it, one rounding.
 class FixedUqModelError {
  public:
   static constexpr int kGainShift = 2;  // UqModelError::kGain = 2^-2
@@ -556,16 +557,45 @@ class FixedUqModelError {
     primed_ = false;
     error_ = Volt::zero();
   }
-  FixedUqWindow window(const FixedMotor& m, const FixedFastInputs& in, Ohm weL, SatCounter& c) {
+  // plain_emf: the back EMF's three products as plain int64 adds, for a caller whose range
+  // proof covers them (FixedPasmc::bind_motor: |R| + |p psi| + |L/tf| <= 2^31 - 1, so
+  // |R iq| + |weL id| + |p psi w| + |L/tf iq| <= 2^62 + 2^31 (2^31 - 1) < 2^63 for any
+  // int32 iq, id, w and weL); else each partial sum held and counted (Acc).
+  FixedUqWindow window(const FixedMotor& m, const FixedFastInputs& in, Ohm weL, SatCounter& c, bool plain_emf = false) {
     Acc<50> k_iq;
     k_iq.mac(m.L_over_tf, in.iq_A, c);
-    center_q50_ = back_emf_q(m, weL, in.id_A, in.iq_A, in.mech.omega_rad_s, c).raw() - k_iq.raw();
+    std::int64_t center = 0;
+    if (plain_emf) {
+      PlainSum<50> e;
+      e.mac(m.R, in.iq_A, c).mac(weL, in.id_A, c).mac(m.ppsi, in.mech.omega_rad_s, c);
+      center = e.raw() - k_iq.raw();  // within 2^62 + 2^31 (2^31 - 1): the caller's proof
+    } else {
+      // held: the back EMF and the difference can each pass int64 at the inputs' extremes
+      center = detail::add_held(back_emf_q(m, weL, in.id_A, in.iq_A, in.mech.omega_rad_s, c).raw(), -k_iq.raw(), c);
+    }
+    // The center held within +-2^61 (+-2048 V, Volt's own range), counted: every sum below
+    // then stays in int64 for any input (|half| <= 2^62, |shift| <= 2^58, |uq| < 2^61 in
+    // Q50), which the forms before issue 10's fifth round did not ensure (a back EMF
+    // beyond 2^62 at the int32 extremes of weL and id overflowed center - half or
+    // uq - center: undefined behaviour, found by FixedStages.PasmcPlainSumsEqualTheHeldSums
+    // under UBSan). A center beyond Volt's range means a back EMF no bus can meet: the
+    // window then lies beyond every uq either way.
+    constexpr std::int64_t kCenterMax = std::int64_t{1} << 61;
+    if (center > kCenterMax || center < -kCenterMax) {
+      detail::bump(c.saturated);
+      center = center > 0 ? kCenterMax : -kCenterMax;
+    }
+    center_q50_ = center;
     if (primed_) {
       constexpr std::int64_t kMax = std::int64_t{100} << 50;  // UqModelError::kErrorMax_V
       std::int64_t r = detail::add_held(k_iq.raw(), -predicted_q50_, c);
       r = r > kMax ? kMax : (r < -kMax ? -kMax : r);
-      const std::int64_t gap = std::int64_t{detail::round_shift_c<30>(r, c)} - error_.raw();  // Q20, |.| < 2^28
-      error_ = Volt::from_raw(error_.raw() + detail::round_shift_c<kGainShift>(gap, c));
+      // e += round((r - e) / 4) with r in Q50 and e in Q20, one rounding (issue 10, fifth
+      // round; before: r rounded to Q20 first, then the gap / 4): |r| <= 100 V, |e| <= 100 V
+      // (each step moves e a quarter of the way to a value within +-100 V), so
+      // |r - e 2^30| <= 2^57.7: the rounding add (2^31) cannot overflow
+      const std::int64_t gap = r - std::int64_t{error_.raw()} * (std::int64_t{1} << 30);  // Q50
+      error_ = Volt::from_raw(error_.raw() + detail::round_shift_product<30 + kGainShift>(gap, c));
     }
     Acc<50> half;
     half.mac(m.L_over_tf, in.iq_limit_A, c);
@@ -789,7 +819,8 @@ class FixedPasmc {
     const Volt u2 = mul<20>(law.q_n2, m.inv_G22, c);
 
     Volt uq_bounded = u2;
-    const FixedUqWindow uq_window = uq_error_.window(m, in, weL, c);
+    const FixedUqWindow uq_window = plain_sums_ ? uq_error_.window(bound_motor_, in, weL, c, true)
+                                                : uq_error_.window(m, in, weL, c);
     const bool current_limited = bound_uq_fixed(uq_window, uq_bounded, c);
     FixedVoltageCommand cmd = current_safe_command_fixed(u1, uq_bounded, uq_window, in.u_limit_V, c);
     uq_error_.applied(cmd.uq_V);
@@ -885,6 +916,7 @@ class FixedPasmc {
   //   acceleration bounds, Q44: 2^31 (|B/J| + |1/J| + |Kt/J|) <= 2^63 - 1 - 2^29
   //        <=> |B/J| + |1/J| + |Kt/J| <= 2^32 - 1
   //   model speed step, Q60: 2^31 (|tf| + |tf^2/2|) <= 2^63 - 1 - 2^39  <=>  ... <= 2^32 - 257
+  //   current window's back EMF, Q50: |R| + |p psi| + |L/tf| <= 2^31 - 1 (FixedUqModelError::window)
   // (so the rounding add, 2^29 resp. 2^31, stays in range too). Checked exactly in uint64
   // (each side < 2^35). The default gains and motor use 2^30.70 of 2^32 - 1 and
   // 2^31.99 of 2^32 - 2 (test FixedStages.PasmcPlainSumsEqualTheHeldSums, which also
@@ -902,8 +934,9 @@ class FixedPasmc {
     load3_ = (std::uint64_t{1} << 26) + mag(alpha2_) + mag(lambda2_);
     load4_ = mag(m.B_over_J) + mag(m.inv_J) + mag(m.kt_over_J);
     load5_ = mag(tf_) + mag(half_tf2_);
+    load6_ = mag(m.R) + mag(m.ppsi) + mag(m.L_over_tf);
     plain_sums_ = load1_ <= two32 - 1U && load2_ <= two32 - 2U && load3_ <= two32 - 1U && load4_ <= two32 - 1U &&
-                  load5_ <= two32 - 257U;
+                  load5_ <= two32 - 257U && load6_ <= detail::kTwo31 - 1U;
     bound_motor_ = m;
   }
   bool plain_sums() const { return plain_sums_; }
@@ -938,6 +971,7 @@ class FixedPasmc {
   std::uint64_t plain_load3() const { return load3_; }
   std::uint64_t plain_load4() const { return load4_; }
   std::uint64_t plain_load5() const { return load5_; }
+  std::uint64_t plain_load6() const { return load6_; }
 
   FixedPasmcTelemetry telemetry() const {
     return {ym1_, ym2_, ym3_, last_v1_, last_v2_, s1_, s2_, eps1_, eps2_, gam1_, gam2_};
@@ -1035,7 +1069,7 @@ class FixedPasmc {
   Fixed<21> alpha2_{};
   Fixed<18> alpha1_q18_{}, alpha2_q18_{}, k1_{}, k2_{};  // the gains of the Q42 / Q33 sums
   bool plain_sums_ = false;                // bind_motor(): the range proof holds
-  std::uint64_t load1_ = 0, load2_ = 0, load3_ = 0, load4_ = 0, load5_ = 0;  // its conditions' left sides
+  std::uint64_t load1_ = 0, load2_ = 0, load3_ = 0, load4_ = 0, load5_ = 0, load6_ = 0;  // its conditions' left sides
   FixedMotor bound_motor_{};               // the constants it holds for (the plain sums use these)
   Fixed<13> lambda2_{};
   Amp layer1_{};
