@@ -702,3 +702,194 @@ TEST(FixedCounters, EventsAreCountedInTheirStage) {
   fd.configure(big);
   EXPECT_GE(fd.counters().config.saturated, 1U);
 }
+
+// The PASMC sliding-mode law's two sums as plain int64 adds (FixedPasmc::bind_motor's range
+// proof, issue 10 fifth round) against the same law with every partial sum held and
+// counted (Acc): equal results and equal counts at every edge of the law's int32 inputs and
+// states (id, iq, w, em1, em2, dem2, v1, v2, s1, s2 at INT32_MIN/MAX, 0, +-1; eps, gam
+// at 0 and their max) for the default gains and motor, plus 2e5 random cases (under UBSan
+// too: a plain sum beyond int64 would be reported there, and would differ from the held one).
+// Also: gains beyond the proof's bounds turn the plain form off (and there the held form
+// does hold a partial sum at the edges: the plain one would have left int64).
+TEST(FixedStages, PasmcPlainSumsEqualTheHeldSums) {
+  const fc::DriveConfig<float> cf;
+  fx::SatCounter cfg;
+  const fx::FixedMotor mq = fx::make_fixed_motor(cf.motor, kTf, cfg);
+  fx::FixedPasmc pq;
+  pq.configure(fc::generated::kPreviewGainsDefault, cf.pasmc, kTf, 10, cfg);
+  ASSERT_TRUE(cfg.clean());
+  pq.bind_motor(mq);
+  std::printf("PASMC plain sums: conditions 2^%.3f <= 2^32 - 1 (Q42), 2^%.3f <= 2^32 - 2 (Q33)\n",
+              std::log2(static_cast<double>(pq.plain_load1())), std::log2(static_cast<double>(pq.plain_load2())));
+  ASSERT_TRUE(pq.plain_sums());
+  using In = fx::FixedPasmc::SlidingIn;
+  const std::int32_t edges[] = {INT32_MIN, INT32_MIN + 1, -1, 0, 1, INT32_MAX - 1, INT32_MAX};
+  long cases = 0, saturated = 0;
+  const auto check = [&](const fx::FixedPasmc& p, const In& x) {
+    fx::SatCounter c_plain, c_held;
+    const auto a = p.sliding_law<fx::PlainSum<42>, fx::PlainSum<33>>(mq, x, c_plain);
+    const auto b = p.sliding_law<fx::Acc<42>, fx::Acc<33>>(mq, x, c_held);
+    ASSERT_EQ(a.q_phi1.raw(), b.q_phi1.raw()) << cases;
+    ASSERT_EQ(a.q_n1.raw(), b.q_n1.raw()) << cases;
+    ASSERT_EQ(a.q_phi2.raw(), b.q_phi2.raw()) << cases;
+    ASSERT_EQ(a.q_n2.raw(), b.q_n2.raw()) << cases;
+    ASSERT_EQ(c_plain.saturated, c_held.saturated) << cases;
+    ++cases;
+    saturated += c_held.saturated > 0U ? 1 : 0;
+  };
+  // the states s1, s2, eps, gam through a PASMC state: set by fast_step is too indirect;
+  // FixedPasmc::set_sliding_state (test hook) sets them directly.
+  const std::int32_t eps1_max = fx::from_double<12>(static_cast<double>(cf.pasmc.eps1_max), cfg).raw();
+  const std::int32_t eps2_max = fx::from_double<1>(static_cast<double>(cf.pasmc.eps2_max), cfg).raw();
+  const std::int32_t gam1_max = fx::from_double<34>(static_cast<double>(cf.pasmc.gam1_max), cfg).raw();
+  const std::int32_t gam2_max = fx::from_double<34>(static_cast<double>(cf.pasmc.gam2_max), cfg).raw();
+  std::mt19937 rng(0x5A5A);
+  for (int n = 0; n < 7 * 7 * 7 * 7 * 7 * 7 * 7 * 2 * 2; ++n) {
+    int r = n;
+    const auto e = [&]() {
+      const std::int32_t v = edges[r % 7];
+      r /= 7;
+      return v;
+    };
+    In x{};
+    x.iq = fx::Amp::from_raw(e());
+    x.omega = fx::Speed::from_raw(e());
+    x.id = fx::Amp::from_raw(e());
+    x.em1 = fx::Amp::from_raw(e());
+    x.dem2 = fx::Accel::from_raw(e());
+    x.em2 = fx::Speed::from_raw(e());
+    const std::int32_t s = e();
+    const bool at_max = (r & 1) != 0;
+    const bool v_max = (r & 2) != 0;
+    x.v1 = fx::ApS::from_raw(v_max ? INT32_MAX : INT32_MIN);
+    x.v2 = fx::Jerk::from_raw(v_max ? INT32_MIN : INT32_MAX);
+    fx::FixedPasmc p = pq;
+    p.set_sliding_state(fx::Amp::from_raw(s), fx::Accel::from_raw(~s), fx::ApS::from_raw(at_max ? eps1_max : 0),
+                        fx::Jerk::from_raw(at_max ? eps2_max : 0), fx::Fixed<34>::from_raw(at_max ? gam1_max : 0),
+                        fx::Fixed<34>::from_raw(at_max ? gam2_max : 0));
+    check(p, x);
+  }
+  for (int n = 0; n < 200000; ++n) {
+    const auto v = [&]() { return static_cast<std::int32_t>(rng()) >> (rng() % 31); };
+    In x{fx::Amp::from_raw(v()), fx::Amp::from_raw(v()),  fx::Speed::from_raw(v()), fx::Amp::from_raw(v()),
+         fx::Speed::from_raw(v()), fx::Accel::from_raw(v()), fx::ApS::from_raw(v()),  fx::Jerk::from_raw(v())};
+    fx::FixedPasmc p = pq;
+    p.set_sliding_state(fx::Amp::from_raw(v()), fx::Accel::from_raw(v()),
+                        fx::ApS::from_raw(static_cast<std::int32_t>(rng() % (static_cast<std::uint32_t>(eps1_max) + 1U))),
+                        fx::Jerk::from_raw(static_cast<std::int32_t>(rng() % (static_cast<std::uint32_t>(eps2_max) + 1U))),
+                        fx::Fixed<34>::from_raw(static_cast<std::int32_t>(rng() % (static_cast<std::uint32_t>(gam1_max) + 1U))),
+                        fx::Fixed<34>::from_raw(static_cast<std::int32_t>(rng() % (static_cast<std::uint32_t>(gam2_max) + 1U))));
+    check(p, x);
+  }
+  // s2 (Q41) likewise, every edge of dem2, em2, int2 and a stride through them
+  long s2_cases = 0;
+  for (const std::int32_t i2 : edges) {
+    fx::FixedPasmc p = pq;
+    p.set_int2(fx::Fixed<28>::from_raw(i2));
+    for (std::int64_t a = INT32_MIN; a <= INT32_MAX; a += 65537 * 257) {
+      for (const std::int32_t b : edges) {
+        for (const std::int32_t da : {static_cast<std::int32_t>(a), b}) {
+          fx::SatCounter c_plain, c_held;
+          const fx::Accel x = p.surface2<fx::PlainSum<41>>(fx::Accel::from_raw(da), fx::Speed::from_raw(b), c_plain);
+          const fx::Accel y = p.surface2<fx::Acc<41>>(fx::Accel::from_raw(da), fx::Speed::from_raw(b), c_held);
+          ASSERT_EQ(x.raw(), y.raw()) << i2 << " " << da << " " << b;
+          ASSERT_EQ(c_plain.saturated, c_held.saturated);
+          ++s2_cases;
+        }
+      }
+    }
+  }
+  // the acceleration bounds (Q44) and the model speed step (Q60) likewise: every edge
+  // combination of their int32 inputs and a stride
+  long other_cases = 0;
+  std::vector<std::int32_t> grid(std::begin(edges), std::end(edges));
+  for (std::int64_t a = INT32_MIN; a <= INT32_MAX; a += 33554467) grid.push_back(static_cast<std::int32_t>(a));
+  for (const std::int32_t i : grid) {
+    for (const std::int32_t w : grid) {
+      for (const std::int32_t t : grid) {
+        fx::SatCounter c_plain, c_held;
+        const auto a = fx::FixedPasmc::accel_bounds_with<fx::PlainSum<44>>(mq, fx::Amp::from_raw(i), fx::Speed::from_raw(w),
+                                                                          fx::Torque::from_raw(t), c_plain);
+        const auto b = fx::FixedPasmc::accel_bounds(mq, fx::Amp::from_raw(i), fx::Speed::from_raw(w),
+                                                    fx::Torque::from_raw(t), c_held);
+        ASSERT_EQ(a.lo.raw(), b.lo.raw()) << i << " " << w << " " << t;
+        ASSERT_EQ(a.hi.raw(), b.hi.raw()) << i << " " << w << " " << t;
+        ASSERT_EQ(c_plain.saturated, c_held.saturated);
+        ++other_cases;
+      }
+      fx::FixedPasmc p = pq;
+      p.set_ym3(fx::Accel::from_raw(i));
+      fx::SatCounter c_plain, c_held;
+      ASSERT_EQ(p.model_speed_step<fx::PlainSum<60>>(fx::Jerk::from_raw(w), c_plain).raw(),
+                p.model_speed_step<fx::Acc<60>>(fx::Jerk::from_raw(w), c_held).raw())
+          << i << " " << w;
+      ASSERT_EQ(c_plain.saturated, c_held.saturated);
+      ++other_cases;
+    }
+  }
+  std::printf("PASMC plain sums: %ld cases equal to the held sums, %ld of them saturated; s2: %ld cases; "
+              "acceleration bounds, model speed step: %ld cases\n",
+              cases, saturated, s2_cases, other_cases);
+  std::printf("PASMC plain sums: conditions s2 2^%.3f, bounds 2^%.3f (<= 2^32 - 1), speed step 2^%.3f (<= 2^32 - 257), "
+              "back EMF 2^%.3f (<= 2^31 - 1)\n",
+              std::log2(static_cast<double>(pq.plain_load3())), std::log2(static_cast<double>(pq.plain_load4())),
+              std::log2(static_cast<double>(pq.plain_load5())), std::log2(static_cast<double>(pq.plain_load6())));
+  // the current window's back EMF (FixedUqModelError::window, plain_emf): two steps (the
+  // second one primed, so the model error moves) at every edge of iq, id, w, weL
+  long window_cases = 0;
+  for (const std::int32_t i : grid) {
+    for (const std::int32_t d : edges) {
+      for (const std::int32_t w : edges) {
+        for (const std::int32_t l : edges) {
+          fx::FixedFastInputs in{};
+          in.iq_A = fx::Amp::from_raw(i);
+          in.id_A = fx::Amp::from_raw(d);
+          in.mech.omega_rad_s = fx::Speed::from_raw(w);
+          in.iq_limit_A = fx::from_double<24>(58.0, cfg);
+          fx::FixedUqModelError e_plain, e_held;
+          fx::SatCounter c_plain, c_held;
+          for (int k = 0; k < 2; ++k) {
+            const fx::FixedUqWindow a = e_plain.window(mq, in, fx::Ohm::from_raw(l), c_plain, true);
+            const fx::FixedUqWindow b = e_held.window(mq, in, fx::Ohm::from_raw(l), c_held, false);
+            ASSERT_EQ(a.lo_q50, b.lo_q50) << i << " " << d << " " << w << " " << l;
+            ASSERT_EQ(a.hi_q50, b.hi_q50) << i << " " << d << " " << w << " " << l;
+            ASSERT_EQ(e_plain.error_V().raw(), e_held.error_V().raw());
+            e_plain.applied(fx::Volt::from_raw(l));
+            e_held.applied(fx::Volt::from_raw(l));
+            in.iq_A = fx::Amp::from_raw(~i);
+          }
+          ASSERT_EQ(c_plain.saturated, c_held.saturated);
+          ++window_cases;
+        }
+      }
+    }
+  }
+  std::printf("PASMC plain sums: current window's back EMF, %ld two-step cases equal\n", window_cases);
+  EXPECT_GT(saturated, 0);  // the edges do reach the results' saturation (counted alike)
+
+  // gains beyond the proof: k1 and k2 at 8000 /s (Q18 keeps them) with eps_max and gam_max
+  // at their formats' ends: the bound fails, the plain form is off
+  fc::PasmcGains<float> big = cf.pasmc;
+  big.k1 = big.k2 = 8000.0F;
+  big.eps1_max = 5.0e5F;
+  big.gam1_max = big.gam2_max = 0.12F;
+  big.eps2_max = 1.0e9F;
+  fx::FixedPasmc pb;
+  fx::SatCounter cfg_b;
+  pb.configure(fc::generated::kPreviewGainsDefault, big, kTf, 10, cfg_b);
+  pb.bind_motor(mq);
+  std::printf("PASMC plain sums, large gains: conditions 2^%.3f, 2^%.3f\n",
+              std::log2(static_cast<double>(pb.plain_load1())), std::log2(static_cast<double>(pb.plain_load2())));
+  EXPECT_FALSE(pb.plain_sums());
+  In x{fx::Amp::from_raw(INT32_MAX), fx::Amp::from_raw(INT32_MIN), fx::Speed::from_raw(INT32_MAX),
+       fx::Amp::from_raw(INT32_MAX),  fx::Speed::from_raw(INT32_MAX), fx::Accel::from_raw(INT32_MAX),
+       fx::ApS::zero(), fx::Jerk::zero()};
+  pb.set_sliding_state(fx::Amp::from_raw(INT32_MAX), fx::Accel::from_raw(INT32_MAX),
+                       fx::from_double<12>(5.0e5, cfg_b), fx::from_double<1>(1.0e9, cfg_b),
+                       fx::from_double<34>(0.12, cfg_b), fx::from_double<34>(0.12, cfg_b));
+  // the held form holds a partial sum there (counted): a plain sum would have left int64
+  // (not run: that would be the undefined behaviour the proof excludes)
+  fx::SatCounter c_held;
+  (void)pb.sliding_law<fx::Acc<42>, fx::Acc<33>>(mq, x, c_held);
+  EXPECT_GT(c_held.saturated, 0U);
+}
