@@ -341,7 +341,8 @@ struct FixedMotor {
 class FixedFlowToSpeed {
  public:
   void configure(const PumpModel<float>& p, SatCounter& cfg) {
-    const double rho = p.rho_kg_m3, cd = p.Cd, at = p.At_m2, ao = p.Ao_m2;
+    const double rho = static_cast<double>(p.rho_kg_m3), cd = static_cast<double>(p.Cd),
+                 at = static_cast<double>(p.At_m2), ao = static_cast<double>(p.Ao_m2);
     const double c1 = rho / (2.0 * cd * cd * ao * ao);
     const double k_leak = cd * at * core::sqrt_of(2.0 / rho);
     c1_pu_ = from_double<30>(c1 * kQb * kQb / kPb, cfg);
@@ -675,7 +676,9 @@ inline FixedFl fl_terms_fixed(const FixedMotor& m, Amp id, Amp iq, Speed omega, 
 
 // The motor model's constants in their formats, with the fast period tf (configure time).
 inline FixedMotor make_fixed_motor(const MotorModel<float>& mf, double tf, SatCounter& k) {
-  const double R = mf.R_ohm, L = mf.L_H, psi = mf.psi_Wb, J = mf.J_kgm2, B = mf.B_Nms, p = mf.pole_pairs;
+  const auto d = [](float x) { return static_cast<double>(x); };
+  const double R = d(mf.R_ohm), L = d(mf.L_H), psi = d(mf.psi_Wb), J = d(mf.J_kgm2), B = d(mf.B_Nms),
+               p = d(mf.pole_pairs);
   const double kt = 3.0 * p * psi;
   const double kt_j = kt / J, b_j = B / J, r_l = R / L;
   FixedMotor m{};
@@ -1286,9 +1289,9 @@ class FixedDrive {
     n_ = FixedDriveCounters{};
     SatCounter& k = n_.config;
     const MotorModel<float>& mf = c.motor;
-    const double tf = c.pwm_period_s;
+    const double tf = static_cast<double>(c.pwm_period_s);
     const double ts = tf * static_cast<double>(c.slow_divider);
-    const double p = mf.pole_pairs;
+    const double p = static_cast<double>(mf.pole_pairs);
     m_ = make_fixed_motor(mf, tf, k);
     imax2_ = from_double<18>(static_cast<double>(c.limits.current_max_A) * static_cast<double>(c.limits.current_max_A), k);
     vlim_k_ = from_double<30>(0.577350269189625764509 * static_cast<double>(c.limits.modulation_margin), k);
