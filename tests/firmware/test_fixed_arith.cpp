@@ -1,8 +1,9 @@
 // Property tests of the fixed-point arithmetic against exact references, over
 // the whole int32 range: edges (INT32_MIN/MAX, 0, +-1 LSB) crossed with each
 // other, and 2e5 random pairs per format combination (fixed seed). Each result
-// must equal the correctly rounded (ties away), saturated reference bit for
-// bit, and the saturation counter must count exactly the clipped results.
+// must equal the correctly rounded, saturated reference bit for bit (ties up for
+// products, shifts and sums, ties away for division and the conversion from
+// double), and the saturation counter must count exactly the clipped results.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -99,7 +100,7 @@ void check_mul() {
     SatCounter c;
     const Fixed<Fr> p = fx::mul<Fr>(Fixed<Fa>::from_raw(a), Fixed<Fb>::from_raw(b), c);
     const long double exact = std::ldexp(static_cast<long double>(std::int64_t{a} * b), Fr - Fa - Fb);
-    st.record(a, b, fx::test::round_saturate(exact), p.raw(), c, exact);
+    st.record(a, b, fx::test::round_up_saturate(exact), p.raw(), c, exact);
   });
   char name[64];
   std::snprintf(name, sizeof name, "mul Q%d x Q%d -> Q%d", Fa, Fb, Fr);
@@ -155,7 +156,7 @@ void check_rescale() {
     SatCounter c;
     const Fixed<Fd> r = fx::rescale<Fd>(Fixed<Fs>::from_raw(a), c);
     const long double exact = std::ldexp(static_cast<long double>(a), Fd - Fs);
-    st.record(a, 0, fx::test::round_saturate(exact), r.raw(), c, exact);
+    st.record(a, 0, fx::test::round_up_saturate(exact), r.raw(), c, exact);
   });
   char name[64];
   std::snprintf(name, sizeof name, "rescale Q%d -> Q%d", Fs, Fd);
@@ -220,15 +221,22 @@ TEST(FixedArith, RescaleRoundsDownAndSaturatesUp) {
   check_rescale<30, 31>();
 }
 
-TEST(FixedArith, RoundingIsTiesAwayFromZero) {
+TEST(FixedArith, RoundingIsTiesUpForShiftsAndTiesAwayForDivision) {
   SatCounter c;
-  // Q1 -> Q0: 0.5 -> 1, 1.5 -> 2, -0.5 -> -1, -1.5 -> -2 (away, not to even)
+  // Q1 -> Q0: 0.5 -> 1, 1.5 -> 2, -0.5 -> 0, -1.5 -> -1 (up, not away and not to even)
   EXPECT_EQ(fx::rescale<0>(Fixed<1>::from_raw(1), c).raw(), 1);
   EXPECT_EQ(fx::rescale<0>(Fixed<1>::from_raw(3), c).raw(), 2);
-  EXPECT_EQ(fx::rescale<0>(Fixed<1>::from_raw(-1), c).raw(), -1);
-  EXPECT_EQ(fx::rescale<0>(Fixed<1>::from_raw(-3), c).raw(), -2);
+  EXPECT_EQ(fx::rescale<0>(Fixed<1>::from_raw(-1), c).raw(), 0);
+  EXPECT_EQ(fx::rescale<0>(Fixed<1>::from_raw(-3), c).raw(), -1);
   EXPECT_EQ(fx::rescale<0>(Fixed<2>::from_raw(1), c).raw(), 0);  // 0.25
   EXPECT_EQ(fx::rescale<0>(Fixed<2>::from_raw(-1), c).raw(), 0);
+  EXPECT_EQ(fx::rescale<0>(Fixed<2>::from_raw(-3), c).raw(), -1);  // -0.75
+  // products: -3 x 0.5 = -1.5 -> -1, 3 x 0.5 -> 2
+  EXPECT_EQ(fx::mul<0>(Fixed<0>::from_raw(-3), Fixed<1>::from_raw(1), c).raw(), -1);
+  EXPECT_EQ(fx::mul<0>(Fixed<0>::from_raw(3), Fixed<1>::from_raw(1), c).raw(), 2);
+  // division: -3 / 2 = -1.5 -> -2, 3 / 2 -> 2 (away from zero, symmetric)
+  EXPECT_EQ(fx::div<0>(Fixed<0>::from_raw(-3), Fixed<0>::from_raw(2), c).raw(), -2);
+  EXPECT_EQ(fx::div<0>(Fixed<0>::from_raw(3), Fixed<0>::from_raw(2), c).raw(), 2);
   EXPECT_TRUE(c.clean());
 }
 
@@ -288,11 +296,8 @@ TEST(FixedArith, MulAccRoundsOnceAndSaturatesItsPartialSums) {
     }
     ASSERT_EQ(c.saturated, 0U);
     const Fixed<20> r = acc.result<20>(c);
-    // reference: round(exact 2^-24), ties away, saturated
-    const Int128 mag = exact < 0 ? -exact : exact;
-    Int128 q = mag >> 24;
-    if (((mag >> 23) & 1) != 0) ++q;
-    const Expected want = fx::test::clamp_exact(exact < 0 ? -q : q);
+    // reference: round(exact 2^-24), ties up (floor(exact 2^-24 + 1/2)), saturated
+    const Expected want = fx::test::clamp_exact((exact + (Int128{1} << 23)) >> 24);
     ASSERT_EQ(r.raw(), want.raw) << trial;
     ASSERT_EQ(c.saturated, want.saturated ? 1U : 0U) << trial;
   }

@@ -150,9 +150,7 @@ TEST(FixedStages, VsdGroupedSumsEqualTheTableForm) {
   const auto reference = [](const fx::Amp (&ph)[fc::kPhases], const fx::Fixed<31>(&k)[fc::kPhases]) {
     Int128 sum = 0;
     for (int i = 0; i < fc::kPhases; ++i) sum += Int128{k[i].raw()} * ph[i].raw();
-    const Int128 mag = sum < 0 ? -sum : sum;
-    const Int128 q = (mag >> 31) + ((mag >> 30) & 1);  // ties away
-    const Int128 r = sum < 0 ? -q : q;
+    const Int128 r = (sum + (Int128{1} << 30)) >> 31;  // ties up: floor(sum 2^-31 + 1/2)
     return r > INT32_MAX ? INT32_MAX : (r < INT32_MIN ? INT32_MIN : static_cast<std::int32_t>(r));
   };
   const std::int32_t edges[] = {INT32_MIN, INT32_MAX, 0, 1, -1};

@@ -55,6 +55,17 @@ inline Expected round_saturate(long double lsb) {
   return {static_cast<std::int32_t>(r), false};
 }
 
+// round-half-up (floor(x + 1/2)) of an exact long double value given in LSB, then
+// saturate: the rounding of products, sums and shifts (fixed.hpp). x + 1/2 is exact for
+// the values the tests pass (an int32 product, |.| < 2^62, scaled by a power of two:
+// at most 63 significant bits with the half).
+inline Expected round_up_saturate(long double lsb) {
+  const long double r = std::floor(lsb + 0.5L);
+  if (r > static_cast<long double>(INT32_MAX)) return {INT32_MAX, true};
+  if (r < static_cast<long double>(INT32_MIN)) return {INT32_MIN, true};
+  return {static_cast<std::int32_t>(r), false};
+}
+
 inline Expected clamp_exact(Int128 v) {
   if (v > INT32_MAX) return {INT32_MAX, true};
   if (v < INT32_MIN) return {INT32_MIN, true};

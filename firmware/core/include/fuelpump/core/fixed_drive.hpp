@@ -1574,9 +1574,10 @@ class FixedDrive {
   // operation; the ranges in between are proven, not checked (tests/firmware/
   // test_fixed_drive.cpp SvpwmEqualsThePerOperationForm at every edge, under UBSan too):
   //   v[k] int32, vmin <= v <= vmax: sum = vmax + vmin, |sum| <= 2^32 in int64;
-  //   offset = round(-sum / 2) (ties away) leaves int32 only for vmax = vmin = INT32_MIN
-  //     (saturated to INT32_MAX and counted, as before); otherwise |v + offset| <=
-  //     (vmax - vmin) / 2 + 1/2 <= 2^31, and for the saturated case v + offset = -1:
+  //   offset = round(-sum / 2) (ties up) leaves int32 only for sum <= -2^32 + 1, that is
+  //     vmin = INT32_MIN and vmax <= INT32_MIN + 1 (saturated to INT32_MAX and counted, as
+  //     before); otherwise |v + offset| <= (vmax - vmin) / 2 + 1/2 <= 2^31, and for the
+  //     saturated cases v + offset is -1 or 0:
   //     x = v + offset held in int64, |x| <= 2^31;
   //   inv = 1/vdc in Q36, 0 <= inv <= 2^31 - 1 (saturated and counted in the reciprocal);
   //   |x inv| <= 2^62 (computed as v inv + offset inv, see below), rounded to Q30
@@ -1600,7 +1601,7 @@ class FixedDrive {
       const int b = 3 * set;
       const Volt vmax = max(max(v[b], v[b + 1]), v[b + 2]);
       const Volt vmin = min(min(v[b], v[b + 1]), v[b + 2]);
-      // offset = -(vmax + vmin) / 2, rounded once (ties away): a shift, no division
+      // offset = -(vmax + vmin) / 2, rounded once (ties up): a shift, no division
       const std::int64_t sum = std::int64_t{vmax.raw()} + vmin.raw();
       const std::int32_t offset = detail::round_shift_c<1>(-sum, c);
       // (v + offset) inv as v inv + offset inv: two 32 x 32 products (SMULL), each
@@ -1609,11 +1610,11 @@ class FixedDrive {
       const std::int64_t offset_inv = detail::product(offset, inv_vdc);
       for (int k = 0; k < 3; ++k) {
         const std::int64_t p = detail::product(v[b + k].raw(), inv_vdc) + offset_inv;
-        // t = p + 2^25 - [p < 0] + kHalf 2^26 (|p| <= 2^62: no overflow), dd = floor(t 2^-26):
+        // t = p + 2^25 + kHalf 2^26 (|p| <= 2^62: no overflow), dd = floor(t 2^-26) (ties up):
         // kHalf added before the shift (a multiple of 2^26: the same floor). The common case,
         // dd within [0, 1] (0 <= t < (kOne + 1) 2^26), is one unsigned 64-bit compare and
         // the low word of the shift; the rest (clamped, or beyond int32) as before.
-        const std::int64_t t = p + ((std::int64_t{1} << 25) + (std::int64_t{kHalf} << 26) - (p < 0 ? 1 : 0));
+        const std::int64_t t = p + ((std::int64_t{1} << 25) + (std::int64_t{kHalf} << 26));
         std::int32_t dc = 0;
         if (static_cast<std::uint64_t>(t) < ((std::uint64_t{kOne} + 1U) << 26)) {
           dc = static_cast<std::int32_t>(static_cast<std::uint64_t>(t) >> 26);

@@ -14,8 +14,12 @@
 // k_gam2 = 1e-9 in Q59 has 9.5 significant digits.
 //
 // Rules, every operation, every input (docs/fixed_point.md):
-// - rounding to nearest, ties away from zero (symmetric: f(-x) = -f(x), as
-//   core::round_to_int does);
+// - rounding to nearest everywhere, error <= 1/2 LSB: products, sums and shifts
+//   (mul, rescale, the accumulators' results) round ties up, floor(x + 1/2), as
+//   a DSP's rounding multiply does (ARM SMMULR, IQmath's _IQmpy): two
+//   instructions on the M3 (ADDS, ADC) where ties away cost five (issue 10's
+//   sixth round, docs/fixed_point.md); division and the conversion from double
+//   round ties away from zero (as core::round_to_int does);
 // - results outside the format saturate to its max / min and count one event
 //   in the caller's SatCounter; nothing wraps;
 // - x / 0 gives max / min by the sign of x (0 for 0 / 0) and counts div_by_zero;
@@ -131,21 +135,34 @@ constexpr std::int64_t floor_shift(std::int64_t x) {
   return x >= 0 ? (x >> D) : ~(~x >> D);
 }
 
-// round(mag * 2^-d) for d >= 1, ties away from zero; any uint64 mag.
-// floor + the first dropped bit: no "mag + half" that could overflow.
+// round(mag * 2^-d) for d >= 1, ties away from zero; any uint64 mag (magnitudes:
+// ties away and ties up agree for them). floor + the first dropped bit: no
+// "mag + half" that could overflow.
 constexpr std::uint64_t round_down_shift(std::uint64_t mag, int d) {
   if (d < 64) return (mag >> d) + ((mag >> (d - 1)) & 1U);
-  if (d == 64) return mag >> 63;  // value < 1; exactly 1/2 (mag = 2^63) rounds away to 1
+  if (d == 64) return mag >> 63;  // value < 1; exactly 1/2 (mag = 2^63) rounds up to 1
   return 0;                       // value < 1/2
 }
 
-// x * 2^-d rounded to nearest (ties away), saturated to int32; any d, any x.
+// floor(x 2^-d) for any int64 x, 0 < d < 64 (floor_shift<D> below, with d at run time).
+constexpr std::int64_t floor_shift_rt(std::int64_t x, int d) { return x >= 0 ? (x >> d) : ~(~x >> d); }
+
+// x * 2^-d rounded to nearest, ties up, floor(x 2^-d + 1/2), without saturation; any
+// int64 x, d >= 1. In two's complement x = q 2^d + r, 0 <= r < 2^d, and adding 2^(d-1)
+// carries into q exactly when r's top bit (x's bit d - 1) is set: floor + that bit, no add
+// that could overflow. |result| <= 2^62 for d = 1. d >= 64: |x 2^-d| <= 1/2, and the one
+// value -1/2 (x = INT64_MIN, d = 64) rounds up to 0, so 0.
+constexpr std::int64_t round_shift_i64(std::int64_t x, int d) {
+  if (d >= 64) return 0;
+  return floor_shift_rt(x, d) + static_cast<std::int64_t>((static_cast<std::uint64_t>(x) >> (d - 1)) & 1U);
+}
+
+// x * 2^-d rounded to nearest (ties up), saturated to int32; any d, any x.
 constexpr std::int32_t round_shift(std::int64_t x, int d, SatCounter& c) {
+  if (d > 0) return saturate(round_shift_i64(x, d), c);
   const bool negative = x < 0;
   std::uint64_t mag = magnitude(x);
-  if (d > 0) {
-    mag = round_down_shift(mag, d);
-  } else if (d < 0 && mag != 0U) {
+  if (d < 0 && mag != 0U) {
     const int e = -d;
     // mag << e >= 2^32 saturates whatever the sign; otherwise the shift fits.
     if (e >= 32 || (mag >> (32 - e)) != 0U) {
@@ -157,53 +174,64 @@ constexpr std::int32_t round_shift(std::int64_t x, int d, SatCounter& c) {
   return from_sign_magnitude(negative, mag, c);
 }
 
-// The same rounding without saturation, for internal terms known to fit.
-constexpr std::int64_t round_shift_i64(std::int64_t x, int d) {
-  const std::uint64_t m = round_down_shift(magnitude(x), d);
-  return x < 0 ? -static_cast<std::int64_t>(m) : static_cast<std::int64_t>(m);
+// t 2^-D saturated to int32 for 0 < D < 32, where t already holds the rounding's
+// 2^(D-1): the floor fits int32 exactly when t's high word h (floor(t 2^-32)) lies in
+// [-2^(D-1), 2^(D-1)) (the bounds are multiples of 2^32 for D >= 1), that is
+// (h + 2^(D-1)) mod 2^32 < 2^D: an add and a shift of the high word, then the low word
+// of the 64-bit shift is the result (ADD, LSRS, BNE, LSRS, ORR on the M3). A saturated
+// result takes the sign of `negative` (the unrounded value's).
+template <int D>
+constexpr std::int32_t saturate_shifted(std::uint64_t t, bool negative, SatCounter& c) {
+  static_assert(D > 0 && D < 32, "saturate_shifted: 0 < D < 32");
+  const auto h = static_cast<std::uint32_t>(t >> 32);
+  if (((h + (std::uint32_t{1} << (D - 1))) >> D) == 0U) return static_cast<std::int32_t>(static_cast<std::uint32_t>(t >> D));
+  bump(c.saturated);
+  return negative ? INT32_MIN : INT32_MAX;
 }
 
 // round_shift with the shift known at compile time: the step's form. Same result
 // and same count as round_shift(x, D, c) for every x (tests/firmware/test_fixed_arith.cpp
 // compares them), in a few 32-bit instructions on the M3 instead of the generic
-// sign / magnitude / 64-bit shift / range check:
-//   ties away from zero:  round(x 2^-D) = floor((x + 2^(D-1) - [x < 0]) 2^-D)
-//   (for x >= 0 it is floor(x 2^-D + 1/2); for x < 0 the -1 moves an exact tie
-//   down, away from zero, and changes nothing else, x being an integer);
-//   D >= 32: |floor(t 2^-D)| <= 2^(63-D) <= 2^31 with the top value 2^31 - 1 on the
-//   positive side, so no int64 input can leave int32: no range check at all.
-// The one input the add cannot take (x within 2^(D-1) of INT64_MAX) goes to the
-// generic form.
+// shift and range check:
+//   ties up: round(x 2^-D) = floor((x + 2^(D-1)) 2^-D);
+//   D < 32: t = x + 2^(D-1) in uint64 (modulo 2^64). It wraps only for x within
+//   2^(D-1) of INT64_MAX, where the exact result (about 2^(63-D) >= 2^32) saturates:
+//   the wrapped t fails the range test too (its high word is near 2^31), and the
+//   saturated side is x's sign, so no overflow test is needed;
+//   D >= 32: floor + x's bit D - 1 (round_shift_i64's form, no add that could wrap),
+//   |result| <= 2^(63-D): for D >= 33 no int64 input can leave int32, no range check at
+//   all; D = 32 reaches 2^31 from x >= 2^63 - 2^31: checked.
 template <int D>
 constexpr std::int32_t round_shift_c(std::int64_t x, SatCounter& c) {
   if constexpr (D <= 0 || D >= 63) {
     return round_shift(x, D, c);
+  } else if constexpr (D < 32) {
+    constexpr std::uint64_t half = std::uint64_t{1} << (D - 1);
+    return saturate_shifted<D>(static_cast<std::uint64_t>(x) + half, x < 0, c);
   } else {
-    constexpr std::int64_t half = std::int64_t{1} << (D - 1);
-    std::int64_t t = 0;
-    if (__builtin_add_overflow(x, half - (x < 0 ? 1 : 0), &t)) return round_shift(x, D, c);
-    const std::int64_t r = floor_shift<D>(t);
-    if constexpr (D >= 32) {
-      return static_cast<std::int32_t>(r);
+    const auto up = static_cast<std::int64_t>((static_cast<std::uint64_t>(x) >> (D - 1)) & 1U);
+    if constexpr (D >= 33) {
+      return static_cast<std::int32_t>(floor_shift<D>(x) + up);
     } else {
-      return saturate(r, c);
+      return saturate(floor_shift<D>(x) + up, c);
     }
   }
 }
 
 // The same for an exact product of two int32 (|p| <= 2^62): p + 2^(D-1) cannot
-// overflow for D <= 62, so not even that test.
+// overflow for D <= 62, and for D >= 32 the result (|.| <= 2^30 + 1/2) needs no
+// range check: for D = 32 it is the high word of p + 2^31 (SMLAL onto 2^31 on the M3).
 template <int D>
 constexpr std::int32_t round_shift_product(std::int64_t p, SatCounter& c) {
   if constexpr (D <= 0 || D >= 63) {
     return round_shift(p, D, c);
   } else {
     constexpr std::int64_t half = std::int64_t{1} << (D - 1);
-    const std::int64_t r = floor_shift<D>(p + (half - (p < 0 ? 1 : 0)));  // |p| + 2^61 < 2^63
+    const std::int64_t t = p + half;  // |p| + 2^61 < 2^63
     if constexpr (D >= 32) {
-      return static_cast<std::int32_t>(r);
+      return static_cast<std::int32_t>(floor_shift<D>(t));
     } else {
-      return saturate(r, c);
+      return saturate_shifted<D>(static_cast<std::uint64_t>(t), p < 0, c);
     }
   }
 }
@@ -362,7 +390,7 @@ constexpr Fixed<F> clamp(Fixed<F> x, Fixed<F> lo, Fixed<F> hi) {
 
 // ---- rescale between formats -------------------------------------------------
 
-// Fixed<Fs> -> Fixed<Fd>: to fewer fractional bits rounds (ties away), to more
+// Fixed<Fs> -> Fixed<Fd>: to fewer fractional bits rounds (ties up), to more
 // is exact unless the value leaves the range (saturates, counted).
 template <int Fd, int Fs>
 constexpr Fixed<Fd> rescale(Fixed<Fs> x, SatCounter& c) {

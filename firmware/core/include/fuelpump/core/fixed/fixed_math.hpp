@@ -253,10 +253,10 @@ constexpr SinCosQ30 sin_cos(Angle a) {
   const std::uint32_t one_m_cos_d = (d2 + 1U) >> 1;  // < 2^16
   const auto sa = static_cast<std::uint32_t>(detail::kQuarterSine.v[k]);  // [0, 2^30]
   const auto ca = static_cast<std::uint32_t>(detail::kQuarterSine.v[detail::kSinCells - static_cast<int>(k)]);
-  // sin: x = ca sin_d - sa (1 - cos d), |x| < 2^54; round(x 2^-31) ties away as
-  // floor((x + 2^30 - [x < 0]) 2^-31), |.| < 2^23: the low word of the shift is the result
+  // sin: x = ca sin_d - sa (1 - cos d), |x| < 2^54; round(x 2^-31) ties up as
+  // floor((x + 2^30) 2^-31), |.| < 2^23: the low word of the shift is the result
   const std::int64_t x = static_cast<std::int64_t>(umul(ca, sin_d)) - static_cast<std::int64_t>(umul(sa, one_m_cos_d));
-  const auto rs = static_cast<std::int32_t>(detail::floor_shift<31>(x + ((std::int64_t{1} << 30) - (x < 0 ? 1 : 0))));
+  const auto rs = static_cast<std::int32_t>(detail::floor_shift<31>(x + (std::int64_t{1} << 30)));
   // cos: y = sa sin_d + ca (1 - cos d) >= 0, < 2^55: round(y 2^-31) = (y + 2^30) >> 31 < 2^24
   const auto rc = static_cast<std::int32_t>((umul(sa, sin_d) + umul(ca, one_m_cos_d) + (1U << 30)) >> 31);
   // sa + rs and ca - rc within (-2^24, 2^30 + 2^24): int32, clamped to [-1, 1] there
