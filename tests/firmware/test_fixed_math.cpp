@@ -109,6 +109,8 @@ TEST(FixedMath, FastIntegerRootEqualsDigitByDigit) {
     ++n_cases;
     ASSERT_EQ(a.root, b.root) << n;
     ASSERT_EQ(a.rem, b.rem) << n;
+    // the rounded root without a remainder: round(sqrt(n)) = root + (n - root^2 > root)
+    ASSERT_EQ(d::isqrt_round(n), b.root + (b.rem > b.root ? 1U : 0U)) << n;
   };
   for (std::uint64_t n : {std::uint64_t{0}, std::uint64_t{1}, std::uint64_t{2}, std::uint64_t{3}, std::uint64_t{UINT64_MAX},
                           std::uint64_t{UINT64_MAX - 1U}, std::uint64_t{0xFFFFFFFE00000001ULL}, std::uint64_t{0xFFFFFFFE00000000ULL}})

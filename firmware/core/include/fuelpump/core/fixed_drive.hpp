@@ -180,15 +180,11 @@ class PlainSum {
 };
 
 namespace detail {
-constexpr std::uint64_t square_u64(std::int32_t x) {
-  const std::uint64_t m = magnitude(x);
-  return m * m;  // <= 2^62
-}
+// x^2 <= 2^62 as one SMULL (the signed square is never negative).
+constexpr std::uint64_t square_u64(std::int32_t x) { return static_cast<std::uint64_t>(product(x, x)); }
 // round(sqrt(n)) of a uint64 (no tie possible), as a saturated int32.
 constexpr std::int32_t sqrt_round_u64(std::uint64_t n, SatCounter& c) {
-  const IsqrtResult r = isqrt_floor(n);
-  const std::uint64_t rounded = r.root + (r.rem > r.root ? 1U : 0U);
-  return from_sign_magnitude(false, rounded, c);
+  return from_sign_magnitude(false, isqrt_round(n), c);
 }
 }  // namespace detail
 

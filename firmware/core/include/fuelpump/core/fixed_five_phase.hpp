@@ -118,8 +118,7 @@ class FixedFivePhaseXy {
     // budget = round(sqrt(ux^2 + uy^2)), from the exact sum (<= 2^63)
     const std::uint64_t mx = detail::magnitude(ux.raw());
     const std::uint64_t my = detail::magnitude(uy.raw());
-    const detail::IsqrtResult r = detail::isqrt_floor(mx * mx + my * my);
-    budget_ = Volt::from_raw(detail::from_sign_magnitude(false, r.root + (r.rem > r.root ? 1U : 0U), c));
+    budget_ = Volt::from_raw(detail::from_sign_magnitude(false, detail::isqrt_round(mx * mx + my * my), c));
   }
 
  private:

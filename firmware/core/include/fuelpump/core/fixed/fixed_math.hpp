@@ -76,8 +76,14 @@ inline constexpr SqrtSeeds kSqrtSeeds = make_sqrt_seeds();
 // Tested bit for bit against isqrt_floor_digits (test_fixed_math.cpp), at both ends of
 // every seed cell at every shift among others, and the top half's root over every
 // 32-bit cell end (FixedMath.KaratsubaTopHalfRootIsExact).
-constexpr IsqrtResult isqrt_floor(std::uint64_t n) {
-  if (n == 0U) return {0, 0};
+// The normalised root: s = floor(sqrt(m)) and r = m - s^2 of m = n 2^(2k), k = half
+// the leading zeros of n (n >= 1).
+struct IsqrtNorm {
+  std::uint32_t s;  // < 2^32: m < 2^64
+  std::int64_t r;   // 0 <= r <= 2 s
+  int k;
+};
+constexpr IsqrtNorm isqrt_norm(std::uint64_t n) {
   const int k = __builtin_clzll(n) >> 1;
   const std::uint64_t m = n << (2 * k);
   const auto a = static_cast<std::uint32_t>(m >> 32);  // [2^30, 2^32)
@@ -97,9 +103,28 @@ constexpr IsqrtResult isqrt_floor(std::uint64_t n) {
     r += static_cast<std::int64_t>(2 * s) - 1;
     --s;
   }
-  if (k == 0) return {s, static_cast<std::uint64_t>(r)};
-  const auto root = static_cast<std::uint32_t>(s >> k);
+  return {static_cast<std::uint32_t>(s), r, k};
+}
+constexpr IsqrtResult isqrt_floor(std::uint64_t n) {
+  if (n == 0U) return {0, 0};
+  const IsqrtNorm x = isqrt_norm(n);
+  if (x.k == 0) return {x.s, static_cast<std::uint64_t>(x.r)};
+  const std::uint32_t root = x.s >> x.k;
   return {root, n - std::uint64_t{root} * root};
+}
+
+// round(sqrt(n)) = floor(sqrt(n) + 1/2) (no tie: (j + 1/2)^2 is not an integer), <= 2^32,
+// without the remainder of the shifted-back root: for k >= 1, floor(2 sqrt(n)) =
+// floor(floor(sqrt(n) 2^k) 2^(1-k)) = s >> (k - 1) (nested floors by an integer), and
+// floor(sqrt(n) + 1/2) = floor((floor(2 sqrt(n)) + 1) / 2); for k = 0 the root is s and
+// it rounds up exactly when r > s (n - s^2 > s <=> sqrt(n) > s + 1/2).
+// Tested against isqrt_floor_digits' root and remainder (test_fixed_math.cpp).
+constexpr std::uint64_t isqrt_round(std::uint64_t n) {
+  if (n == 0U) return 0;
+  const IsqrtNorm x = isqrt_norm(n);
+  if (x.k == 0) return std::uint64_t{x.s} + (x.r > static_cast<std::int64_t>(x.s) ? 1U : 0U);
+  const std::uint32_t twice = x.s >> (x.k - 1);  // floor(2 sqrt(n)) < 2^32
+  return (twice >> 1) + (twice & 1U);            // (twice + 1) >> 1 without the 32-bit carry
 }
 
 }  // namespace detail
@@ -130,9 +155,7 @@ constexpr Fixed<Fr> sqrt_of(Fixed<Fx> x, SatCounter& c) {
         return Fixed<Fr>::max();
       }
     }
-    const std::uint64_t n = raw << e;
-    const detail::IsqrtResult r = detail::isqrt_floor(n);
-    const std::uint64_t rounded = r.root + (r.rem > r.root ? 1U : 0U);  // n - r^2 > r  <=>  sqrt(n) > r + 1/2
+    const std::uint64_t rounded = detail::isqrt_round(raw << e);
     return Fixed<Fr>::from_raw(detail::from_sign_magnitude(false, rounded, c));
   }
 }
