@@ -282,10 +282,14 @@ constexpr SinCosQ30 sin_cos(Angle a) {
   const auto rs = static_cast<std::int32_t>(detail::floor_shift<31>(x + (std::int64_t{1} << 30)));
   // cos: y = sa sin_d + ca (1 - cos d) >= 0, < 2^55: round(y 2^-31) = (y + 2^30) >> 31 < 2^24
   const auto rc = static_cast<std::int32_t>((umul(sa, sin_d) + umul(ca, one_m_cos_d) + (1U << 30)) >> 31);
-  // sa + rs and ca - rc within (-2^24, 2^30 + 2^24): int32, clamped to [-1, 1] there
-  const auto clamp1 = [](std::int32_t v) { return v > (1 << 30) ? (1 << 30) : (v < -(1 << 30) ? -(1 << 30) : v); };
-  const std::int32_t s = clamp1(static_cast<std::int32_t>(sa) + rs);
-  const std::int32_t co = clamp1(static_cast<std::int32_t>(ca) - rc);
+  // sa + rs and ca - rc within (-2^24, 2^30 + 2^24): int32, clamped to [-1, 1] there. Each
+  // can leave [-1, 1] on one side only: sa >= 0 and |rs| < 2^23 keep sa + rs > -2^23, and
+  // rc >= 0 (a sum of non-negative terms) keeps ca - rc <= ca <= 2^30: one compare each,
+  // the same integers as the two-sided clamp (test SinCosEqualsThe64BitForm).
+  const std::int32_t s_raw = static_cast<std::int32_t>(sa) + rs;
+  const std::int32_t c_raw = static_cast<std::int32_t>(ca) - rc;
+  const std::int32_t s = s_raw > (1 << 30) ? (1 << 30) : s_raw;
+  const std::int32_t co = c_raw < -(1 << 30) ? -(1 << 30) : c_raw;
   const std::int32_t s32 = s;
   const std::int32_t c32 = co;
   switch (quadrant) {
