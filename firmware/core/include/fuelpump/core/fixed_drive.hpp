@@ -559,16 +559,16 @@ class FixedUqModelError {
   // |R iq| + |weL id| + |p psi w| + |L/tf iq| <= 2^62 + 2^31 (2^31 - 1) < 2^63 for any
   // int32 iq, id, w and weL); else each partial sum held and counted (Acc).
   FixedUqWindow window(const FixedMotor& m, const FixedFastInputs& in, Ohm weL, SatCounter& c, bool plain_emf = false) {
-    Acc<50> k_iq;
-    k_iq.mac(m.L_over_tf, in.iq_A, c);
+    // L/tf iq and (below) L/tf iq_limit: one product each, exact (|.| <= 2^62), no sum to hold
+    const std::int64_t k_iq = detail::product(m.L_over_tf.raw(), in.iq_A.raw());
     std::int64_t center = 0;
     if (plain_emf) {
       PlainSum<50> e;
       e.mac(m.R, in.iq_A, c).mac(weL, in.id_A, c).mac(m.ppsi, in.mech.omega_rad_s, c);
-      center = e.raw() - k_iq.raw();  // within 2^62 + 2^31 (2^31 - 1): the caller's proof
+      center = e.raw() - k_iq;  // within 2^62 + 2^31 (2^31 - 1): the caller's proof
     } else {
       // held: the back EMF and the difference can each pass int64 at the inputs' extremes
-      center = detail::add_held(back_emf_q(m, weL, in.id_A, in.iq_A, in.mech.omega_rad_s, c).raw(), -k_iq.raw(), c);
+      center = detail::add_held(back_emf_q(m, weL, in.id_A, in.iq_A, in.mech.omega_rad_s, c).raw(), -k_iq, c);
     }
     // The center held within +-2^61 (+-2048 V, Volt's own range), counted: every sum below
     // then stays in int64 for any input (|half| <= 2^62, |shift| <= 2^58, |uq| < 2^61 in
@@ -585,7 +585,7 @@ class FixedUqModelError {
     center_q50_ = center;
     if (primed_) {
       constexpr std::int64_t kMax = std::int64_t{100} << 50;  // UqModelError::kErrorMax_V
-      std::int64_t r = detail::add_held(k_iq.raw(), -predicted_q50_, c);
+      std::int64_t r = detail::add_held(k_iq, -predicted_q50_, c);
       r = r > kMax ? kMax : (r < -kMax ? -kMax : r);
       // e += round((r - e) / 4) with r in Q50 and e in Q20, one rounding (issue 10, fifth
       // round; before: r rounded to Q20 first, then the gap / 4): |r| <= 100 V, |e| <= 100 V
@@ -594,10 +594,9 @@ class FixedUqModelError {
       const std::int64_t gap = r - std::int64_t{error_.raw()} * (std::int64_t{1} << 30);  // Q50
       error_ = Volt::from_raw(error_.raw() + detail::round_shift_product<30 + kGainShift>(gap, c));
     }
-    Acc<50> half;
-    half.mac(m.L_over_tf, in.iq_limit_A, c);
+    const std::int64_t half = detail::product(m.L_over_tf.raw(), in.iq_limit_A.raw());
     const std::int64_t shift = std::int64_t{error_.raw()} * (std::int64_t{1} << 31);  // 2 e, Q50
-    const std::int64_t n_lo = center_q50_ - half.raw(), n_hi = center_q50_ + half.raw();
+    const std::int64_t n_lo = center_q50_ - half, n_hi = center_q50_ + half;
     const std::int64_t s_lo = n_lo - shift, s_hi = n_hi - shift;
     const std::int64_t lo = s_lo > n_lo ? s_lo : n_lo, hi = s_hi < n_hi ? s_hi : n_hi;
     return lo <= hi ? FixedUqWindow{lo, hi} : FixedUqWindow{s_lo, s_hi};
