@@ -893,3 +893,234 @@ TEST(FixedStages, PasmcPlainSumsEqualTheHeldSums) {
   (void)pb.sliding_law<fx::Acc<42>, fx::Acc<33>>(mq, x, c_held);
   EXPECT_GT(c_held.saturated, 0U);
 }
+
+// The drive's own sums as plain int64 adds (FixedDrive::bind_plain_sums' range proof and
+// FixedSpeedObserver::configure's, issue 10 sixth round) against the same sums held and
+// counted (Acc): equal results and equal counts at every edge combination of their int32
+// inputs (INT32_MIN/MAX, 0, +-1 and a stride) and at random inputs, for the default drive
+// (under ASan+UBSan too: a plain sum beyond int64 would be reported there). A drive whose
+// constants fail the proof (5 ms period, small L, large psi) runs them held, and there the
+// held form does hold a partial sum at the edges: a plain one would have left int64.
+namespace {
+std::vector<std::int32_t> edge_grid() {
+  std::vector<std::int32_t> g = {INT32_MIN, INT32_MIN + 1, -1, 0, 1, INT32_MAX - 1, INT32_MAX};
+  for (std::int64_t a = INT32_MIN; a <= INT32_MAX; a += 159072863) g.push_back(static_cast<std::int32_t>(a));
+  return g;
+}
+
+struct PlainHeldCompare {
+  long cases = 0, saturated = 0;
+  // plain and held results (raw) and counts equal; returns false at the first difference
+  template <typename F>
+  void operator()(F&& pair) {
+    fx::SatCounter c_plain, c_held;
+    const auto r = pair(c_plain, c_held);
+    ASSERT_EQ(r.first, r.second) << "case " << cases;
+    ASSERT_EQ(c_plain.saturated, c_held.saturated) << "case " << cases;
+    ++cases;
+    saturated += c_held.saturated > 0U ? 1 : 0;
+  }
+};
+
+// every plain sum of d whose proof holds against its held twin; the number of held sums
+// that held a partial sum (counted) for the ones whose proof fails
+long check_drive_sums(const fx::FixedDrive& drive, PlainHeldCompare& cmp, const std::vector<std::int32_t>& grid) {
+  using Dq = fx::FixedDrive::Dq;
+  const fx::FixedDrive::PlainSums& ps = drive.plain_sums();
+  long held_overflows = 0;
+  const auto held_count = [&](fx::SatCounter& c) { held_overflows += c.saturated > 0U ? 1 : 0; };
+  for (const std::int32_t a : grid) {
+    for (const std::int32_t b : grid) {
+      const fx::Amp iq = fx::Amp::from_raw(a);
+      const fx::Speed w = fx::Speed::from_raw(b);
+      if (ps.known_accel) {
+        cmp([&](fx::SatCounter& cp, fx::SatCounter& ch) {
+          return std::make_pair(fx::FixedDrive::known_accel_with<fx::PlainSum<44>>(drive.motor(), iq, w, cp).raw(),
+                                fx::FixedDrive::known_accel_with<fx::Acc<44>>(drive.motor(), iq, w, ch).raw());
+        });
+      }
+      const fx::Accel a0 = fx::Accel::from_raw(a), a1 = fx::Accel::from_raw(b);
+      if (ps.speed_step) {
+        cmp([&](fx::SatCounter& cp, fx::SatCounter& ch) {
+          return std::make_pair(drive.speed_step_with<fx::PlainSum<61>>(a0, a1, cp).raw(),
+                                drive.speed_step_with<fx::Acc<61>>(a0, a1, ch).raw());
+        });
+      } else {
+        fx::SatCounter ch;
+        (void)drive.speed_step_with<fx::Acc<61>>(a0, a1, ch);
+        held_count(ch);
+      }
+      fx::FixedSpeedObserver ob = drive.observer();
+      ob.set_omega(w);
+      if (ob.plain_advance()) {
+        cmp([&](fx::SatCounter& cp, fx::SatCounter& ch) {
+          return std::make_pair(ob.advance_with<fx::PlainSum<67>>(a0, cp).raw(), ob.advance_with<fx::Acc<67>>(a0, ch).raw());
+        });
+      } else {
+        fx::SatCounter ch;
+        (void)ob.advance_with<fx::Acc<67>>(a0, ch);
+        held_count(ch);
+      }
+    }
+  }
+  // the delay prediction: five int32 inputs, every edge combination (7^5) and the stride in each
+  std::vector<std::int32_t> e(grid.begin(), grid.begin() + 7);
+  const auto delay_case = [&](std::int32_t id, std::int32_t iq, std::int32_t ud, std::int32_t uq, std::int32_t w) {
+    const Dq i{fx::Amp::from_raw(id), fx::Amp::from_raw(iq)};
+    const fx::Volt vd = fx::Volt::from_raw(ud), vq = fx::Volt::from_raw(uq);
+    const fx::Speed om = fx::Speed::from_raw(w);
+    if (ps.delay) {
+      cmp([&](fx::SatCounter& cp, fx::SatCounter& ch) {
+        const Dq x = drive.predicted_currents_with<fx::PlainSum<54>>(i, vd, vq, om, cp);
+        const Dq y = drive.predicted_currents_with<fx::Acc<54>>(i, vd, vq, om, ch);
+        EXPECT_EQ(x.d.raw(), y.d.raw());
+        return std::make_pair(x.q.raw(), y.q.raw());
+      });
+    } else {
+      fx::SatCounter ch;
+      (void)drive.predicted_currents_with<fx::Acc<54>>(i, vd, vq, om, ch);
+      held_count(ch);
+    }
+  };
+  for (const std::int32_t id : e)
+    for (const std::int32_t iq : e)
+      for (const std::int32_t ud : e)
+        for (const std::int32_t uq : e)
+          for (const std::int32_t w : e) delay_case(id, iq, ud, uq, w);
+  for (const std::int32_t s : grid) {
+    delay_case(s, INT32_MAX, INT32_MAX, INT32_MIN, s);
+    delay_case(INT32_MIN, s, INT32_MIN, s, INT32_MAX);
+    delay_case(s, s, s, s, s);
+  }
+  std::mt19937 rng(0x0B5);
+  const auto v = [&]() { return static_cast<std::int32_t>(rng()) >> (rng() % 31); };
+  for (int n = 0; n < 100000; ++n) {
+    delay_case(v(), v(), v(), v(), v());
+    const fx::Amp iq = fx::Amp::from_raw(v());
+    const fx::Speed w = fx::Speed::from_raw(v());
+    const fx::Accel a0 = fx::Accel::from_raw(v()), a1 = fx::Accel::from_raw(v());
+    if (ps.known_accel) {
+      cmp([&](fx::SatCounter& cp, fx::SatCounter& ch) {
+        return std::make_pair(fx::FixedDrive::known_accel_with<fx::PlainSum<44>>(drive.motor(), iq, w, cp).raw(),
+                              fx::FixedDrive::known_accel_with<fx::Acc<44>>(drive.motor(), iq, w, ch).raw());
+      });
+    }
+    if (ps.speed_step) {
+      cmp([&](fx::SatCounter& cp, fx::SatCounter& ch) {
+        return std::make_pair(drive.speed_step_with<fx::PlainSum<61>>(a0, a1, cp).raw(),
+                              drive.speed_step_with<fx::Acc<61>>(a0, a1, ch).raw());
+      });
+    }
+  }
+  return held_overflows;
+}
+}  // namespace
+
+TEST(FixedStages, DrivePlainSumsEqualTheHeldSums) {
+  const std::vector<std::int32_t> grid = edge_grid();
+  const fc::DriveConfig<float> cf;
+  fx::FixedDrive dflt;
+  dflt.configure(cf);
+  ASSERT_TRUE(dflt.counters().config.clean());
+  const fx::FixedDrive::PlainSums& ps = dflt.plain_sums();
+  std::printf("drive plain sums: known acceleration 2^%.3f (<= 2^32 - 1), delay 2^%.3f (<= 2^32 - 1), "
+              "speed step 2^%.3f (<= 2^32 - 2^10), observer advance 2^%.3f (<= 2^32 - 16)\n",
+              std::log2(static_cast<double>(ps.load_known_accel)), std::log2(static_cast<double>(ps.load_delay)),
+              std::log2(static_cast<double>(ps.load_speed_step)),
+              std::log2(static_cast<double>(dflt.observer().plain_load())));
+  ASSERT_TRUE(ps.known_accel && ps.delay && ps.speed_step && dflt.observer().plain_advance());
+  PlainHeldCompare cmp;
+  EXPECT_EQ(check_drive_sums(dflt, cmp, grid), 0);
+  std::printf("drive plain sums: %ld cases equal to the held sums, %ld of them saturated\n", cmp.cases, cmp.saturated);
+  EXPECT_GT(cmp.saturated, 0);  // the edges do reach the results' saturation (counted alike)
+
+  // constants beyond the proof: the sums run held, and the held form holds at the edges
+  fc::DriveConfig<float> big = cf;
+  big.pwm_period_s = 5e-3F;
+  big.motor.L_H = 0.2e-3F;
+  big.motor.psi_Wb = 0.1F;
+  fx::FixedDrive fb;
+  fb.configure(big);
+  const fx::FixedDrive::PlainSums& pb = fb.plain_sums();
+  std::printf("drive plain sums, 5 ms period: loads 2^%.3f, 2^%.3f, 2^%.3f, 2^%.3f\n",
+              std::log2(static_cast<double>(pb.load_known_accel)), std::log2(static_cast<double>(pb.load_delay)),
+              std::log2(static_cast<double>(pb.load_speed_step)), std::log2(static_cast<double>(fb.observer().plain_load())));
+  EXPECT_FALSE(pb.delay);
+  EXPECT_FALSE(pb.speed_step);
+  EXPECT_FALSE(fb.observer().plain_advance());
+  PlainHeldCompare cmp_b;
+  const long held = check_drive_sums(fb, cmp_b, grid);
+  std::printf("drive plain sums, 5 ms period: %ld held cases held a partial sum; %ld plain cases equal\n", held, cmp_b.cases);
+  EXPECT_GT(held, 0);
+}
+
+// The whole step with the plain sums against the same drive with every one of them held
+// (force_held_sums): the same duties, telemetry and counters step by step, for each
+// controller, from random and extreme sensor inputs (int32 ends of the phase currents,
+// the bus voltage and the flowmeter included), so the step's plain branch is wired as its
+// held one.
+TEST(FixedStages, DriveStepWithPlainSumsEqualsTheHeldStep) {
+  const fc::ControllerKind kinds[] = {fc::ControllerKind::kPi, fc::ControllerKind::kSmc, fc::ControllerKind::kPasmc};
+  const std::int32_t edges[] = {INT32_MIN, INT32_MIN + 1, -1, 0, 1, INT32_MAX - 1, INT32_MAX};
+  long steps = 0, events = 0;
+  for (const fc::ControllerKind kind : kinds) {
+    fc::DriveConfig<float> cf;
+    cf.controller = kind;
+    fx::FixedDrive a, b;
+    a.configure(cf);
+    b.configure(cf);
+    b.force_held_sums();
+    ASSERT_TRUE(a.plain_sums().delay && a.observer().plain_advance());
+    ASSERT_FALSE(b.plain_sums().delay || b.observer().plain_advance());
+    std::mt19937 rng(static_cast<unsigned>(kind) + 7U);
+    fx::SatCounter cq;
+    fx::FixedSensorInputs s{};
+    for (int k = 0; k < 6; ++k) s.i_phase_A[k] = fx::Amp::zero();
+    s.theta_m = fx::Angle{0};
+    s.vdc_V = fx::from_double<20>(270.0, cq);
+    s.flowmeter_m3_s = fx::from_double<40>(0.5e-3, cq);
+    a.reset_steady(fx::from_double<40>(0.5e-3, cq), s);
+    b.reset_steady(fx::from_double<40>(0.5e-3, cq), s);
+    for (int n = 0; n < 6000; ++n) {
+      const bool wild = (n / 500) % 2 == 1;  // blocks of nominal-ish and of extreme inputs
+      for (int k = 0; k < 6; ++k) {
+        const std::int32_t r = wild ? edges[rng() % 7] : static_cast<std::int32_t>(rng()) >> (4 + rng() % 27);
+        s.i_phase_A[k] = fx::Amp::from_raw(r);
+      }
+      s.theta_m = fx::Angle{static_cast<std::uint32_t>(rng())};
+      s.vdc_V = fx::Volt::from_raw(wild ? edges[rng() % 7] : static_cast<std::int32_t>(270 << 20) + static_cast<std::int32_t>(rng() % 4096));
+      s.flowmeter_m3_s = fx::Flow::from_raw(wild ? edges[rng() % 7] : static_cast<std::int32_t>(rng() >> 8));
+      const fx::FixedDriveCommand cmd{fx::Flow::from_raw(static_cast<std::int32_t>(rng() >> 9)), (rng() % 8) != 0};
+      fx::FixedDriveOutput oa{}, ob{};
+      a.step(s, cmd, oa);
+      b.step(s, cmd, ob);
+      for (int k = 0; k < 6; ++k) ASSERT_EQ(oa.duty[k].raw(), ob.duty[k].raw()) << n << " " << k;
+      ASSERT_EQ(oa.enable, ob.enable);
+      const fx::FixedDriveTelemetry& ta = a.telemetry();
+      const fx::FixedDriveTelemetry& tb = b.telemetry();
+      ASSERT_EQ(ta.id_A.raw(), tb.id_A.raw()) << n;
+      ASSERT_EQ(ta.iq_A.raw(), tb.iq_A.raw()) << n;
+      ASSERT_EQ(ta.omega_rad_s.raw(), tb.omega_rad_s.raw()) << n;
+      ASSERT_EQ(ta.accel_rad_s2.raw(), tb.accel_rad_s2.raw()) << n;
+      ASSERT_EQ(ta.load_torque_Nm.raw(), tb.load_torque_Nm.raw()) << n;
+      ASSERT_EQ(ta.ud_V.raw(), tb.ud_V.raw()) << n;
+      ASSERT_EQ(ta.uq_V.raw(), tb.uq_V.raw()) << n;
+      ASSERT_EQ(ta.ux_V.raw(), tb.ux_V.raw()) << n;
+      ASSERT_EQ(ta.uy_V.raw(), tb.uy_V.raw()) << n;
+      ASSERT_EQ(ta.u_demand_V.raw(), tb.u_demand_V.raw()) << n;
+      ASSERT_EQ(ta.u_limit_V.raw(), tb.u_limit_V.raw()) << n;
+      ASSERT_EQ(ta.voltage_limited, tb.voltage_limited) << n;
+      ASSERT_EQ(ta.duty_clamped, tb.duty_clamped) << n;
+      const fx::FixedDriveCounters& na = a.counters();
+      const fx::FixedDriveCounters& nb = b.counters();
+      ASSERT_EQ(na.measure.saturated, nb.measure.saturated) << n;
+      ASSERT_EQ(na.observer.saturated, nb.observer.saturated) << n;
+      ASSERT_EQ(na.delay.saturated, nb.delay.saturated) << n;
+      ASSERT_EQ(na.total(), nb.total()) << n;
+      ++steps;
+    }
+    events += static_cast<long>(a.counters().total());
+  }
+  std::printf("drive step, plain against held sums: %ld steps equal, %ld arithmetic events counted alike\n", steps, events);
+  EXPECT_GT(events, 0);  // the extreme blocks do reach saturations
+}

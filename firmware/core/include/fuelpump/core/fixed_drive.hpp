@@ -190,6 +190,15 @@ constexpr std::int32_t sqrt_round_u64(std::uint64_t n, SatCounter& c) {
   const std::uint64_t rounded = r.root + (r.rem > r.root ? 1U : 0U);
   return from_sign_magnitude(false, rounded, c);
 }
+// The largest load L (the sum of a plain sum's term bounds in units of 2^31: |constant|
+// raw for a constant times an int32, 1 for an int32 times an int32) for which
+// 2^31 L <= 2^63 - 2^D: PlainSum<Fp> rounded by D = Fp - Fr then equals Acc<Fp> term by
+// term and result by result (PlainSum's condition; the rounding add 2^(D-1) included).
+template <int D>
+constexpr std::uint64_t plain_sum_limit() {
+  static_assert(D >= 1 && D <= 62, "plain_sum_limit: 1 <= D <= 62");
+  return ((std::uint64_t{1} << 63) - (std::uint64_t{1} << D)) >> 31;
+}
 }  // namespace detail
 
 // sqrt(a^2 + b^2) in the format of a and b, from the exact 64-bit sum, rounded once.
@@ -465,6 +474,13 @@ class FixedSpeedObserver {
     ts_ = from_double<45>(period_s, cfg);
     ts_turns_ = from_double<47>(period_s / two_pi, cfg);
     half_ts2_turns_ = from_double<52>(0.5 * period_s * period_s / two_pi, cfg);
+    // The range proof of the advance's plain sum (Q67, rounded to Q32: shift 35): omega
+    // and accel are int32 of any value (|x| <= 2^31), so every partial sum is within
+    // 2^31 (|ts/2pi| + |ts^2/(4 pi)|) (raw values): plain when that is <= 2^63 - 2^35
+    // (the rounding add 2^34 stays in range too). Checked once here, exactly in uint64;
+    // otherwise the held form (Acc). Default 50 us: 2^30.06 of 2^32 - 16.
+    plain_load_ = detail::magnitude(ts_turns_.raw()) + detail::magnitude(half_ts2_turns_.raw());
+    plain_advance_ = plain_load_ <= detail::plain_sum_limit<35>();
   }
   void reset(Angle theta_m, Speed omega, Accel dist) {
     theta_ = theta_m;
@@ -473,9 +489,8 @@ class FixedSpeedObserver {
   }
   FixedMech update(Angle theta_meas, Accel known_accel, const FixedMotor& m, SatCounter& c) {
     const Accel accel = add(known_accel, dist_, c);
-    Acc<67> adv;
-    adv.mac(ts_turns_, omega_, c).mac(half_ts2_turns_, accel, c);
-    const Angle theta_pred = angle_add(theta_, angle_from_turns(adv.result<32>(c)));
+    const Fixed<32> adv = plain_advance_ ? advance_with<PlainSum<67>>(accel, c) : advance_with<Acc<67>>(accel, c);
+    const Angle theta_pred = angle_add(theta_, angle_from_turns(adv));
     const Speed omega_pred = add(omega_, mul<20>(ts_, accel, c), c);
     const Fixed<32> err = signed_turns(angle_sub(theta_meas, theta_pred));
     theta_ = angle_add(theta_pred, angle_from_turns(mul<32>(l_theta_, err, c)));
@@ -487,6 +502,18 @@ class FixedSpeedObserver {
     return {theta_, omega_, add(known_accel, dist_, c), neg(mul<24>(m.J, dist_, c), c)};
   }
   Speed omega() const { return omega_; }
+  // ts omega + ts^2/2 accel in turns (Q67 -> Q32, one rounding): Acc (held) or PlainSum
+  // where configure()'s range proof holds (plain_advance)
+  template <typename Sum>
+  Fixed<32> advance_with(Accel accel, SatCounter& c) const {
+    Sum adv;
+    adv.mac(ts_turns_, omega_, c).mac(half_ts2_turns_, accel, c);
+    return adv.template result<32>(c);
+  }
+  bool plain_advance() const { return plain_advance_; }
+  std::uint64_t plain_load() const { return plain_load_; }  // the proof's left side (<= 2^32 - 16)
+  void set_omega(Speed omega) { omega_ = omega; }             // test hook
+  void force_held_sums() { plain_advance_ = false; }          // test hook: the held form
 
  private:
   Angle theta_{};
@@ -498,6 +525,8 @@ class FixedSpeedObserver {
   Fixed<45> ts_{};
   Fixed<47> ts_turns_{};
   Fixed<52> half_ts2_turns_{};
+  std::uint64_t plain_load_ = 0;
+  bool plain_advance_ = false;  // configure(): the advance's range proof holds
 };
 
 // ---- shared pieces of the controllers ----------------------------------------------
@@ -1306,6 +1335,7 @@ class FixedDrive {
     constexpr double two_pi = 6.28318530717958647692;
     ahead_turns_ = from_double<45>((c.compensate_pwm_delay ? 1.5 : 0.5) * p * tf / two_pi, k);
     pole_pairs_ = static_cast<std::uint32_t>(mf.pole_pairs + 0.5F);
+    bind_plain_sums();
     map_.configure(c.pump, k);
     const double shaping_pole = exp_of(-ts / static_cast<double>(c.shaping_time_constant_s));
     const auto lead = static_cast<std::size_t>(round_to_int(static_cast<double>(c.reference_lead_s) / ts));
@@ -1366,9 +1396,8 @@ class FixedDrive {
     const Angle theta_e{s.theta_m.turns_u32 * pole_pairs_};
     const SinCosQ30 sc = sin_cos(theta_e);
     const Dq idq = park(ialpha, ibeta, sc, cm);
-    Acc<44> ka;
-    ka.mac(m_.kt_over_J, idq.q, cm).msub(m_.B_over_J, observer_.omega(), cm);
-    const Accel known_accel = ka.result<15>(cm);
+    const Accel known_accel = plain_.known_accel ? known_accel_with<PlainSum<44>>(m_, idq.q, observer_.omega(), cm)
+                                                 : known_accel_with<Acc<44>>(m_, idq.q, observer_.omega(), cm);
     const FixedMech mech = observer_.update(s.theta_m, known_accel, m_, n_.observer);
     const Volt vlim_set = mul<20>(vlim_k_, s.vdc_V, cm);
 
@@ -1400,17 +1429,15 @@ class FixedDrive {
       // and iq + tf/L (u_q - R iq - we L id - p psi omega) as
       //   (1 - tf R/L) iq + (tf/L) u_q - (tf p omega) id - (tf p psi/L) omega,
       // every product in Q54 (held and counted beyond int64, as every Acc).
-      const Fixed<30> tf_pw = mul<30>(tf_p_, mech.omega_rad_s, cd);
-      Acc<54> nd;
-      nd.mac(delay_a_, idq.d, cd).mac(delay_b_, u_prev_d_, cd).mac(tf_pw, idq.q, cd);
-      Acc<54> nq;
-      nq.mac(delay_a_, idq.q, cd).mac(delay_b_, u_prev_q_, cd).msub(tf_pw, idq.d, cd).msub(delay_c_, mech.omega_rad_s, cd);
-      in.id_A = nd.result<24>(cd);
-      in.iq_A = nq.result<24>(cd);
+      // plain int64 sums where bind_plain_sums()' range proof holds, else held (Acc)
+      const Dq next = plain_.delay ? predicted_currents_with<PlainSum<54>>(idq, u_prev_d_, u_prev_q_, mech.omega_rad_s, cd)
+                                   : predicted_currents_with<Acc<54>>(idq, u_prev_d_, u_prev_q_, mech.omega_rad_s, cd);
+      in.id_A = next.d;
+      in.iq_A = next.q;
       const Accel accel_next = add(mech.accel_rad_s2, mul<15>(m_.kt_over_J, sub(in.iq_A, idq.q, cd), cd), cd);
-      Acc<61> dw;
-      dw.mac(half_tf_, mech.accel_rad_s2, cd).mac(half_tf_, accel_next, cd);
-      in.mech.omega_rad_s = add(mech.omega_rad_s, dw.result<20>(cd), cd);
+      const Speed dw = plain_.speed_step ? speed_step_with<PlainSum<61>>(mech.accel_rad_s2, accel_next, cd)
+                                         : speed_step_with<Acc<61>>(mech.accel_rad_s2, accel_next, cd);
+      in.mech.omega_rad_s = add(mech.omega_rad_s, dw, cd);
       in.mech.accel_rad_s2 = accel_next;
     }
     in.u_limit_V = sub(vlim_set, u_xy, cd);
@@ -1512,6 +1539,48 @@ class FixedDrive {
   struct Dq {
     Amp d, q;
   };
+
+  // The drive's own sums (issue 10, sixth round), each as Acc (held, counted) or as PlainSum
+  // where bind_plain_sums()' range proof holds for the configured constants (plain_sums()).
+  // Kt/J iq - B/J omega, the known acceleration, Q44 -> Q15
+  template <typename Sum>
+  static Accel known_accel_with(const FixedMotor& m, Amp iq, Speed omega, SatCounter& c) {
+    Sum ka;
+    ka.mac(m.kt_over_J, iq, c).msub(m.B_over_J, omega, c);
+    return ka.template result<15>(c);
+  }
+  // The PWM-delay prediction of id, iq at t_k+1, one Q54 sum per axis rounded once:
+  //   (1 - tf R/L) id + (tf/L) u_d + (tf p omega) iq,
+  //   (1 - tf R/L) iq + (tf/L) u_q - (tf p omega) id - (tf p psi/L) omega
+  template <typename Sum>
+  Dq predicted_currents_with(Dq i, Volt ud_prev, Volt uq_prev, Speed omega, SatCounter& c) const {
+    const Fixed<30> tf_pw = mul<30>(tf_p_, omega, c);  // tf p omega
+    Sum nd;
+    nd.mac(delay_a_, i.d, c).mac(delay_b_, ud_prev, c).mac(tf_pw, i.q, c);
+    Sum nq;
+    nq.mac(delay_a_, i.q, c).mac(delay_b_, uq_prev, c).msub(tf_pw, i.d, c).msub(delay_c_, omega, c);
+    return {nd.template result<24>(c), nq.template result<24>(c)};
+  }
+  // tf/2 (accel + accel_next), the predicted speed step, Q61 -> Q20
+  template <typename Sum>
+  Speed speed_step_with(Accel accel, Accel accel_next, SatCounter& c) const {
+    Sum dw;
+    dw.mac(half_tf_, accel, c).mac(half_tf_, accel_next, c);
+    return dw.template result<20>(c);
+  }
+  // Which of them run plain, and the left sides of their conditions (bind_plain_sums)
+  struct PlainSums {
+    bool known_accel = false, delay = false, speed_step = false;
+    std::uint64_t load_known_accel = 0, load_delay = 0, load_speed_step = 0;
+  };
+  const PlainSums& plain_sums() const { return plain_; }
+  const FixedSpeedObserver& observer() const { return observer_; }
+  const FixedMotor& motor() const { return m_; }  // the motor's constants as configured
+  // test hook: every sum of the stages above (and the observer's) held, as without the proof
+  void force_held_sums() {
+    plain_.known_accel = plain_.delay = plain_.speed_step = false;
+    observer_.force_held_sums();
+  }
 
   // Phase axes (vsd.hpp), Q30, and the same divided by 3 (the VSD's amplitude-invariant
   // factor), Q31.
@@ -1630,6 +1699,31 @@ class FixedDrive {
   }
 
  private:
+  // The range proof of the drive's plain sums, checked once at configure() for the
+  // configured constants (raw values); a sum whose condition fails runs held (Acc),
+  // exact or counted. Every variable factor is an int32 of any value (|x| <= 2^31),
+  // except tf_pw = round(tf_p omega 2^-30), |tf_pw| <= T = min(2 |tf_p|, 2^31) (|omega|
+  // <= 2^31 and the bound an integer: no rounding passes it; the saturation keeps it).
+  // Every partial sum is within 2^31 times the load (the sum of the term bounds in
+  // units of 2^31), and the load must be <= detail::plain_sum_limit<D>() (2^31 load <=
+  // 2^63 - 2^D, the rounding add included):
+  //   known acceleration, Q44 -> Q15 (D 29):  |Kt/J| + |B/J|                 <= 2^32 - 1
+  //   predicted id, iq, Q54 -> Q24 (D 30):    |1 - tf R/L| + |tf/L| + T + |tf p psi/L| <= 2^32 - 1
+  //                                          (iq's sum; id's has every term but the last)
+  //   speed step, Q61 -> Q20 (D 41):          2 |tf/2|                        <= 2^32 - 2^10
+  // The default motor at 50 us: 2^29.5, 2^31.13, 2^31.71 (test FixedStages.DrivePlainSumsEqualTheHeldSums).
+  void bind_plain_sums() {
+    const auto mag = [](auto f) { return detail::magnitude(f.raw()); };
+    const std::uint64_t t_bound = 2U * mag(tf_p_) < detail::kTwo31 ? 2U * mag(tf_p_) : detail::kTwo31;
+    plain_ = PlainSums{};
+    plain_.load_known_accel = mag(m_.kt_over_J) + mag(m_.B_over_J);
+    plain_.load_delay = mag(delay_a_) + mag(delay_b_) + t_bound + mag(delay_c_);
+    plain_.load_speed_step = 2U * mag(half_tf_);
+    plain_.known_accel = plain_.load_known_accel <= detail::plain_sum_limit<29>();
+    plain_.delay = plain_.load_delay <= detail::plain_sum_limit<30>();
+    plain_.speed_step = plain_.load_speed_step <= detail::plain_sum_limit<41>();
+  }
+
   void slow_step(const FixedMech& mech, const FixedDriveCommand& cmd, Amp iq_limit, Volt vlim) {
     SatCounter& cr = n_.reference;
     SatCounter& cs = n_.slow_loop;
@@ -1674,6 +1768,7 @@ class FixedDrive {
   Fixed<40> tf_p_{};     // tf p
   Fixed<45> ahead_turns_{};
   std::uint32_t pole_pairs_ = 4;
+  PlainSums plain_{};
   FixedFlowToSpeed map_{};
   FixedFlowReference ref_{};
   FixedReferenceWindow window_{};
