@@ -1054,8 +1054,8 @@ TEST(FixedStages, DrivePlainSumsEqualTheHeldSums) {
   EXPECT_GT(held, 0);
 }
 
-// The whole step with the plain sums against the same drive with every one of them held
-// (force_held_sums): the same duties, telemetry and counters step by step, for each
+// The whole step with the plain sums and the folded gains against the same drive with every
+// sum held and every gain unfolded (force_checked_forms): the same duties, telemetry and counters step by step, for each
 // controller, from random and extreme sensor inputs (int32 ends of the phase currents,
 // the bus voltage and the flowmeter included), so the step's plain branch is wired as its
 // held one.
@@ -1069,9 +1069,9 @@ TEST(FixedStages, DriveStepWithPlainSumsEqualsTheHeldStep) {
     fx::FixedDrive a, b;
     a.configure(cf);
     b.configure(cf);
-    b.force_held_sums();
-    ASSERT_TRUE(a.plain_sums().delay && a.observer().plain_advance());
-    ASSERT_FALSE(b.plain_sums().delay || b.observer().plain_advance());
+    b.force_checked_forms();
+    ASSERT_TRUE(a.plain_sums().delay && a.observer().plain_advance() && a.gains_folded());
+    ASSERT_FALSE(b.plain_sums().delay || b.observer().plain_advance() || b.observer().gains_folded());
     std::mt19937 rng(static_cast<unsigned>(kind) + 7U);
     fx::SatCounter cq;
     fx::FixedSensorInputs s{};
@@ -1123,4 +1123,52 @@ TEST(FixedStages, DriveStepWithPlainSumsEqualsTheHeldStep) {
   }
   std::printf("drive step, plain against held sums: %ld steps equal, %ld arithmetic events counted alike\n", steps, events);
   EXPECT_GT(events, 0);  // the extreme blocks do reach saturations
+}
+
+// FoldedGain (k 2^S in Q(Fk + S) where it fits, its products rounded by 32 bits) against
+// mul<Fr>(k, e) rounded by 32 - S bits: the same integers and counts for every k and e at
+// the int32 edges, a stride and random values (k 2^S beyond int32 included: there the
+// unfolded product itself), for each of the four uses; the default drive folds all four.
+namespace {
+template <int Fk, int S, int Fr, int Fe>
+void check_folded(long& cases, long& folded, long& saturated) {
+  const std::vector<std::int32_t> grid = edge_grid();
+  std::mt19937 rng(0xF01D + Fk);
+  const auto v = [&]() { return static_cast<std::int32_t>(rng()) >> (rng() % 31); };
+  std::vector<std::int32_t> ks = grid;
+  for (int n = 0; n < 200; ++n) ks.push_back(v());
+  for (const std::int32_t kr : ks) {
+    fx::FoldedGain<Fk, S> g;
+    g.set(fx::Fixed<Fk>::from_raw(kr));
+    ASSERT_EQ(g.value().raw(), kr);
+    folded += g.folded() ? 1 : 0;
+    std::vector<std::int32_t> es = grid;
+    for (int n = 0; n < 300; ++n) es.push_back(v());
+    for (const std::int32_t er : es) {
+      fx::SatCounter c_fold, c_mul;
+      const fx::Fixed<Fe> e = fx::Fixed<Fe>::from_raw(er);
+      const fx::Fixed<Fr> a = g.template mul_by<Fr>(e, c_fold);
+      const fx::Fixed<Fr> b = fx::mul<Fr>(fx::Fixed<Fk>::from_raw(kr), e, c_mul);
+      ASSERT_EQ(a.raw(), b.raw()) << kr << " " << er;
+      ASSERT_EQ(c_fold.saturated, c_mul.saturated) << kr << " " << er;
+      saturated += c_mul.saturated > 0U ? 1 : 0;
+      ++cases;
+    }
+  }
+}
+}  // namespace
+
+TEST(FixedStages, FoldedGainsEqualTheirProducts) {
+  long cases = 0, folded = 0, saturated = 0;
+  check_folded<31, 1, 32, 32>(cases, folded, saturated);  // observer l_theta err
+  check_folded<19, 1, 20, 32>(cases, folded, saturated);  // observer l_omega err
+  check_folded<24, 4, 20, 24>(cases, folded, saturated);  // x-y kp i
+  check_folded<40, 2, 30, 20>(cases, folded, saturated);  // tf p omega
+  std::printf("folded gains: %ld cases equal to mul, %ld of the gains folded, %ld products saturated (unfolded ones)\n",
+              cases, folded, saturated);
+  EXPECT_GT(folded, 0);
+  EXPECT_GT(saturated, 0);
+  fx::FixedDrive d;
+  d.configure(fc::DriveConfig<float>{});
+  EXPECT_TRUE(d.gains_folded());
 }

@@ -228,6 +228,39 @@ constexpr int sign_int(Fixed<F> x) {
   return x.raw() > 0 ? 1 : (x.raw() < 0 ? -1 : 0);
 }
 
+// A configured constant k (Q Fk) whose products k e are rounded by D = 32 - S bits (mul<Fr>,
+// Fk + Fe - Fr = D < 32), kept also as k 2^S (Q(Fk + S), the same value) where that fits
+// int32, checked once at set() (issue 10, sixth round): the product then rounds by 32 bits,
+// which needs no int32 range check (|floor(t 2^-32)| <= 2^31) and takes the high word. The
+// same integer and the same count as mul<Fr>(k, e) for every e: the same real value k e 2^-D,
+// rounded once by the same rule, and a result that fits int32 in both (|k 2^S e| <= 2^62).
+// Where k 2^S does not fit, mul<Fr>(k, e) itself. Test FixedStages.FoldedGainsEqualTheirProducts.
+template <int Fk, int S>
+class FoldedGain {
+  static_assert(S >= 1 && S <= 31 && Fk + S <= 62, "FoldedGain: 1 <= S <= 31, Fk + S <= 62");
+
+ public:
+  constexpr void set(Fixed<Fk> k) {
+    k_ = k;
+    const std::int64_t r = std::int64_t{k.raw()} * (std::int64_t{1} << S);
+    folded_ = detail::fits_int32(r);
+    k_fold_ = Fixed<Fk + S>::from_raw(folded_ ? static_cast<std::int32_t>(r) : 0);
+  }
+  template <int Fr, int Fe>
+  constexpr Fixed<Fr> mul_by(Fixed<Fe> e, SatCounter& c) const {
+    static_assert(Fk + S + Fe - Fr == 32, "FoldedGain::mul_by: the folded product must round by 32 bits");
+    return folded_ ? mul<Fr>(k_fold_, e, c) : mul<Fr>(k_, e, c);
+  }
+  constexpr Fixed<Fk> value() const { return k_; }
+  constexpr bool folded() const { return folded_; }
+  constexpr void unfold() { folded_ = false; }  // test hook: mul<Fr>(k, e) itself
+
+ private:
+  Fixed<Fk> k_{};
+  Fixed<Fk + S> k_fold_{};
+  bool folded_ = false;
+};
+
 // The mean of n values summed as raw int64 (exact), rounded (ties away).
 template <int F>
 constexpr Fixed<F> mean_of(std::int64_t sum_raw, std::uint32_t n, SatCounter& c) {
@@ -468,8 +501,8 @@ class FixedSpeedObserver {
     const double a = 1.0 - pole * pole * pole;
     const double b = 1.5 * one_m_p * one_m_p * (1.0 + pole);
     const double g = 0.5 * one_m_p * one_m_p * one_m_p;
-    l_theta_ = from_double<31>(a, cfg);                                   // per turn of error: turns
-    l_omega_ = from_double<19>(b / period_s * two_pi, cfg);               // rad/s per turn
+    l_theta_.set(from_double<31>(a, cfg));                                // per turn of error: turns
+    l_omega_.set(from_double<19>(b / period_s * two_pi, cfg));            // rad/s per turn
     l_dist_ = from_double<11>(2.0 * g / (period_s * period_s) * two_pi, cfg);  // rad/s^2 per turn
     ts_ = from_double<45>(period_s, cfg);
     ts_turns_ = from_double<47>(period_s / two_pi, cfg);
@@ -493,8 +526,8 @@ class FixedSpeedObserver {
     const Angle theta_pred = angle_add(theta_, angle_from_turns(adv));
     const Speed omega_pred = add(omega_, mul<20>(ts_, accel, c), c);
     const Fixed<32> err = signed_turns(angle_sub(theta_meas, theta_pred));
-    theta_ = angle_add(theta_pred, angle_from_turns(mul<32>(l_theta_, err, c)));
-    omega_ = add(omega_pred, mul<20>(l_omega_, err, c), c);
+    theta_ = angle_add(theta_pred, angle_from_turns(l_theta_.mul_by<32>(err, c)));
+    omega_ = add(omega_pred, l_omega_.mul_by<20>(err, c), c);
     dist_ = add(dist_, mul<15>(l_dist_, err, c), c);
     return estimate(known_accel, m, c);
   }
@@ -513,14 +546,20 @@ class FixedSpeedObserver {
   bool plain_advance() const { return plain_advance_; }
   std::uint64_t plain_load() const { return plain_load_; }  // the proof's left side (<= 2^32 - 16)
   void set_omega(Speed omega) { omega_ = omega; }             // test hook
-  void force_held_sums() { plain_advance_ = false; }          // test hook: the held form
+  bool gains_folded() const { return l_theta_.folded() && l_omega_.folded(); }
+  // test hook: the checked forms (held sum, unfolded gains)
+  void force_checked_forms() {
+    plain_advance_ = false;
+    l_theta_.unfold();
+    l_omega_.unfold();
+  }
 
  private:
   Angle theta_{};
   Speed omega_{};
   Accel dist_{};
-  Fixed<31> l_theta_{};
-  Fixed<19> l_omega_{};
+  FoldedGain<31, 1> l_theta_{};  // Q31; its products round by 31 bits (32 folded)
+  FoldedGain<19, 1> l_omega_{};  // Q19; likewise
   Fixed<11> l_dist_{};
   Fixed<45> ts_{};
   Fixed<47> ts_turns_{};
@@ -1325,13 +1364,14 @@ class FixedDrive {
     imax2_ = from_double<18>(static_cast<double>(c.limits.current_max_A) * static_cast<double>(c.limits.current_max_A), k);
     vlim_k_ = from_double<30>(0.577350269189625764509 * static_cast<double>(c.limits.modulation_margin), k);
     xy_max_ = from_double<20>(static_cast<double>(c.limits.xy_voltage_max_V), k);
-    xy_kp_ = from_double<24>(static_cast<double>(c.xy.kp_V_A), k);
+    xy_min_ = neg(xy_max_, k);
+    xy_kp_.set(from_double<24>(static_cast<double>(c.xy.kp_V_A), k));
     xy_ki_tf_ = from_double<31>(static_cast<double>(c.xy.ki_V_As) * tf, k);
     half_tf_ = from_double<46>(0.5 * tf, k);
     delay_a_ = from_double<30>(1.0 - tf * static_cast<double>(mf.R_ohm) / static_cast<double>(mf.L_H), k);
     delay_b_ = from_double<34>(tf / static_cast<double>(mf.L_H), k);
     delay_c_ = from_double<34>(tf * p * static_cast<double>(mf.psi_Wb) / static_cast<double>(mf.L_H), k);
-    tf_p_ = from_double<40>(tf * p, k);
+    tf_p_.set(from_double<40>(tf * p, k));
     constexpr double two_pi = 6.28318530717958647692;
     ahead_turns_ = from_double<45>((c.compensate_pwm_delay ? 1.5 : 0.5) * p * tf / two_pi, k);
     pole_pairs_ = static_cast<std::uint32_t>(mf.pole_pairs + 0.5F);
@@ -1403,11 +1443,10 @@ class FixedDrive {
 
     // x-y currents to zero
     SatCounter& cx = n_.xy;
-    Volt ux = add(neg(mul<20>(xy_kp_, ix, cx), cx), xy_int_x_, cx);
-    Volt uy = add(neg(mul<20>(xy_kp_, iy, cx), cx), xy_int_y_, cx);
-    const Volt xmin = neg(xy_max_, cx);
-    const Volt ok_x = clamp(ux, xmin, xy_max_);
-    const Volt ok_y = clamp(uy, xmin, xy_max_);
+    Volt ux = add(neg(xy_kp_.mul_by<20>(ix, cx), cx), xy_int_x_, cx);
+    Volt uy = add(neg(xy_kp_.mul_by<20>(iy, cx), cx), xy_int_y_, cx);
+    const Volt ok_x = clamp(ux, xy_min_, xy_max_);
+    const Volt ok_y = clamp(uy, xy_min_, xy_max_);
     // five phases: the six-phase PI's integrators hold (its output is replaced below)
     const bool six = open_phase_ < 0;
     if (six && ok_x == ux) xy_int_x_ = sub(xy_int_x_, mul<20>(xy_ki_tf_, ix, cx), cx);
@@ -1554,7 +1593,7 @@ class FixedDrive {
   //   (1 - tf R/L) iq + (tf/L) u_q - (tf p omega) id - (tf p psi/L) omega
   template <typename Sum>
   Dq predicted_currents_with(Dq i, Volt ud_prev, Volt uq_prev, Speed omega, SatCounter& c) const {
-    const Fixed<30> tf_pw = mul<30>(tf_p_, omega, c);  // tf p omega
+    const Fixed<30> tf_pw = tf_p_.mul_by<30>(omega, c);  // tf p omega
     Sum nd;
     nd.mac(delay_a_, i.d, c).mac(delay_b_, ud_prev, c).mac(tf_pw, i.q, c);
     Sum nq;
@@ -1576,10 +1615,15 @@ class FixedDrive {
   const PlainSums& plain_sums() const { return plain_; }
   const FixedSpeedObserver& observer() const { return observer_; }
   const FixedMotor& motor() const { return m_; }  // the motor's constants as configured
-  // test hook: every sum of the stages above (and the observer's) held, as without the proof
-  void force_held_sums() {
+  // the FoldedGain constants (the observer's l_theta, l_omega; x-y kp, tf p) all folded
+  bool gains_folded() const { return observer_.gains_folded() && xy_kp_.folded() && tf_p_.folded(); }
+  // test hook: every sum of the stages above (and the observer's) held and every FoldedGain
+  // unfolded: the checked forms, as without the proofs
+  void force_checked_forms() {
     plain_.known_accel = plain_.delay = plain_.speed_step = false;
-    observer_.force_held_sums();
+    observer_.force_checked_forms();
+    xy_kp_.unfold();
+    tf_p_.unfold();
   }
 
   // Phase axes (vsd.hpp), Q30, and the same divided by 3 (the VSD's amplitude-invariant
@@ -1714,7 +1758,7 @@ class FixedDrive {
   // The default motor at 50 us: 2^29.5, 2^31.13, 2^31.71 (test FixedStages.DrivePlainSumsEqualTheHeldSums).
   void bind_plain_sums() {
     const auto mag = [](auto f) { return detail::magnitude(f.raw()); };
-    const std::uint64_t t_bound = 2U * mag(tf_p_) < detail::kTwo31 ? 2U * mag(tf_p_) : detail::kTwo31;
+    const std::uint64_t t_bound = 2U * mag(tf_p_.value()) < detail::kTwo31 ? 2U * mag(tf_p_.value()) : detail::kTwo31;
     plain_ = PlainSums{};
     plain_.load_known_accel = mag(m_.kt_over_J) + mag(m_.B_over_J);
     plain_.load_delay = mag(delay_a_) + mag(delay_b_) + t_bound + mag(delay_c_);
@@ -1758,14 +1802,14 @@ class FixedDrive {
   FixedMotor m_{};
   Amp2 imax2_{};
   Fixed<30> vlim_k_{};
-  Volt xy_max_{};
-  Fixed<24> xy_kp_{};
+  Volt xy_max_{}, xy_min_{};  // -xy_max_ (configure: counted there if it saturates)
+  FoldedGain<24, 4> xy_kp_{};  // Q24; its products round by 28 bits (32 folded)
   Fixed<31> xy_ki_tf_{};
   Fixed<46> half_tf_{};
   Fixed<30> delay_a_{};  // 1 - tf R/L
   Fixed<34> delay_b_{};  // tf/L
   Fixed<34> delay_c_{};  // tf p psi/L
-  Fixed<40> tf_p_{};     // tf p
+  FoldedGain<40, 2> tf_p_{};  // tf p, Q40; its product rounds by 30 bits (32 folded)
   Fixed<45> ahead_turns_{};
   std::uint32_t pole_pairs_ = 4;
   PlainSums plain_{};
