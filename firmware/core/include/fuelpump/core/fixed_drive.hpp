@@ -186,6 +186,15 @@ constexpr std::uint64_t square_u64(std::int32_t x) { return static_cast<std::uin
 constexpr std::int32_t sqrt_round_u64(std::uint64_t n, SatCounter& c) {
   return from_sign_magnitude(false, isqrt_round(n), c);
 }
+// The largest load L (the sum of a plain sum's term bounds in units of 2^31: |constant|
+// raw for a constant times an int32, 1 for an int32 times an int32) for which
+// 2^31 L <= 2^63 - 2^D: PlainSum<Fp> rounded by D = Fp - Fr then equals Acc<Fp> term by
+// term and result by result (PlainSum's condition; the rounding add 2^(D-1) included).
+template <int D>
+constexpr std::uint64_t plain_sum_limit() {
+  static_assert(D >= 1 && D <= 62, "plain_sum_limit: 1 <= D <= 62");
+  return ((std::uint64_t{1} << 63) - (std::uint64_t{1} << D)) >> 31;
+}
 }  // namespace detail
 
 // sqrt(a^2 + b^2) in the format of a and b, from the exact 64-bit sum, rounded once.
@@ -214,6 +223,39 @@ template <int F>
 constexpr int sign_int(Fixed<F> x) {
   return x.raw() > 0 ? 1 : (x.raw() < 0 ? -1 : 0);
 }
+
+// A configured constant k (Q Fk) whose products k e are rounded by D = 32 - S bits (mul<Fr>,
+// Fk + Fe - Fr = D < 32), kept also as k 2^S (Q(Fk + S), the same value) where that fits
+// int32, checked once at set() (issue 10, sixth round): the product then rounds by 32 bits,
+// which needs no int32 range check (|floor(t 2^-32)| <= 2^31) and takes the high word. The
+// same integer and the same count as mul<Fr>(k, e) for every e: the same real value k e 2^-D,
+// rounded once by the same rule, and a result that fits int32 in both (|k 2^S e| <= 2^62).
+// Where k 2^S does not fit, mul<Fr>(k, e) itself. Test FixedStages.FoldedGainsEqualTheirProducts.
+template <int Fk, int S>
+class FoldedGain {
+  static_assert(S >= 1 && S <= 31 && Fk + S <= 62, "FoldedGain: 1 <= S <= 31, Fk + S <= 62");
+
+ public:
+  constexpr void set(Fixed<Fk> k) {
+    k_ = k;
+    const std::int64_t r = std::int64_t{k.raw()} * (std::int64_t{1} << S);
+    folded_ = detail::fits_int32(r);
+    k_fold_ = Fixed<Fk + S>::from_raw(folded_ ? static_cast<std::int32_t>(r) : 0);
+  }
+  template <int Fr, int Fe>
+  constexpr Fixed<Fr> mul_by(Fixed<Fe> e, SatCounter& c) const {
+    static_assert(Fk + S + Fe - Fr == 32, "FoldedGain::mul_by: the folded product must round by 32 bits");
+    return folded_ ? mul<Fr>(k_fold_, e, c) : mul<Fr>(k_, e, c);
+  }
+  constexpr Fixed<Fk> value() const { return k_; }
+  constexpr bool folded() const { return folded_; }
+  constexpr void unfold() { folded_ = false; }  // test hook: mul<Fr>(k, e) itself
+
+ private:
+  Fixed<Fk> k_{};
+  Fixed<Fk + S> k_fold_{};
+  bool folded_ = false;
+};
 
 // The mean of n values summed as raw int64 (exact), rounded (ties away).
 template <int F>
@@ -455,12 +497,19 @@ class FixedSpeedObserver {
     const double a = 1.0 - pole * pole * pole;
     const double b = 1.5 * one_m_p * one_m_p * (1.0 + pole);
     const double g = 0.5 * one_m_p * one_m_p * one_m_p;
-    l_theta_ = from_double<31>(a, cfg);                                   // per turn of error: turns
-    l_omega_ = from_double<19>(b / period_s * two_pi, cfg);               // rad/s per turn
+    l_theta_.set(from_double<31>(a, cfg));                                // per turn of error: turns
+    l_omega_.set(from_double<19>(b / period_s * two_pi, cfg));            // rad/s per turn
     l_dist_ = from_double<11>(2.0 * g / (period_s * period_s) * two_pi, cfg);  // rad/s^2 per turn
     ts_ = from_double<45>(period_s, cfg);
     ts_turns_ = from_double<47>(period_s / two_pi, cfg);
     half_ts2_turns_ = from_double<52>(0.5 * period_s * period_s / two_pi, cfg);
+    // The range proof of the advance's plain sum (Q67, rounded to Q32: shift 35): omega
+    // and accel are int32 of any value (|x| <= 2^31), so every partial sum is within
+    // 2^31 (|ts/2pi| + |ts^2/(4 pi)|) (raw values): plain when that is <= 2^63 - 2^35
+    // (the rounding add 2^34 stays in range too). Checked once here, exactly in uint64;
+    // otherwise the held form (Acc). Default 50 us: 2^30.06 of 2^32 - 16.
+    plain_load_ = detail::magnitude(ts_turns_.raw()) + detail::magnitude(half_ts2_turns_.raw());
+    plain_advance_ = plain_load_ <= detail::plain_sum_limit<35>();
   }
   void reset(Angle theta_m, Speed omega, Accel dist) {
     theta_ = theta_m;
@@ -469,13 +518,12 @@ class FixedSpeedObserver {
   }
   FixedMech update(Angle theta_meas, Accel known_accel, const FixedMotor& m, SatCounter& c) {
     const Accel accel = add(known_accel, dist_, c);
-    Acc<67> adv;
-    adv.mac(ts_turns_, omega_, c).mac(half_ts2_turns_, accel, c);
-    const Angle theta_pred = angle_add(theta_, angle_from_turns(adv.result<32>(c)));
+    const Fixed<32> adv = plain_advance_ ? advance_with<PlainSum<67>>(accel, c) : advance_with<Acc<67>>(accel, c);
+    const Angle theta_pred = angle_add(theta_, angle_from_turns(adv));
     const Speed omega_pred = add(omega_, mul<20>(ts_, accel, c), c);
     const Fixed<32> err = signed_turns(angle_sub(theta_meas, theta_pred));
-    theta_ = angle_add(theta_pred, angle_from_turns(mul<32>(l_theta_, err, c)));
-    omega_ = add(omega_pred, mul<20>(l_omega_, err, c), c);
+    theta_ = angle_add(theta_pred, angle_from_turns(l_theta_.mul_by<32>(err, c)));
+    omega_ = add(omega_pred, l_omega_.mul_by<20>(err, c), c);
     dist_ = add(dist_, mul<15>(l_dist_, err, c), c);
     return estimate(known_accel, m, c);
   }
@@ -483,17 +531,37 @@ class FixedSpeedObserver {
     return {theta_, omega_, add(known_accel, dist_, c), neg(mul<24>(m.J, dist_, c), c)};
   }
   Speed omega() const { return omega_; }
+  // ts omega + ts^2/2 accel in turns (Q67 -> Q32, one rounding): Acc (held) or PlainSum
+  // where configure()'s range proof holds (plain_advance)
+  template <typename Sum>
+  Fixed<32> advance_with(Accel accel, SatCounter& c) const {
+    Sum adv;
+    adv.mac(ts_turns_, omega_, c).mac(half_ts2_turns_, accel, c);
+    return adv.template result<32>(c);
+  }
+  bool plain_advance() const { return plain_advance_; }
+  std::uint64_t plain_load() const { return plain_load_; }  // the proof's left side (<= 2^32 - 16)
+  void set_omega(Speed omega) { omega_ = omega; }             // test hook
+  bool gains_folded() const { return l_theta_.folded() && l_omega_.folded(); }
+  // test hook: the checked forms (held sum, unfolded gains)
+  void force_checked_forms() {
+    plain_advance_ = false;
+    l_theta_.unfold();
+    l_omega_.unfold();
+  }
 
  private:
   Angle theta_{};
   Speed omega_{};
   Accel dist_{};
-  Fixed<31> l_theta_{};
-  Fixed<19> l_omega_{};
+  FoldedGain<31, 1> l_theta_{};  // Q31; its products round by 31 bits (32 folded)
+  FoldedGain<19, 1> l_omega_{};  // Q19; likewise
   Fixed<11> l_dist_{};
   Fixed<45> ts_{};
   Fixed<47> ts_turns_{};
   Fixed<52> half_ts2_turns_{};
+  std::uint64_t plain_load_ = 0;
+  bool plain_advance_ = false;  // configure(): the advance's range proof holds
 };
 
 // ---- shared pieces of the controllers ----------------------------------------------
@@ -1291,16 +1359,18 @@ class FixedDrive {
     imax2_ = from_double<18>(static_cast<double>(c.limits.current_max_A) * static_cast<double>(c.limits.current_max_A), k);
     vlim_k_ = from_double<30>(0.577350269189625764509 * static_cast<double>(c.limits.modulation_margin), k);
     xy_max_ = from_double<20>(static_cast<double>(c.limits.xy_voltage_max_V), k);
-    xy_kp_ = from_double<24>(static_cast<double>(c.xy.kp_V_A), k);
+    xy_min_ = neg(xy_max_, k);
+    xy_kp_.set(from_double<24>(static_cast<double>(c.xy.kp_V_A), k));
     xy_ki_tf_ = from_double<31>(static_cast<double>(c.xy.ki_V_As) * tf, k);
     half_tf_ = from_double<46>(0.5 * tf, k);
     delay_a_ = from_double<30>(1.0 - tf * static_cast<double>(mf.R_ohm) / static_cast<double>(mf.L_H), k);
     delay_b_ = from_double<34>(tf / static_cast<double>(mf.L_H), k);
     delay_c_ = from_double<34>(tf * p * static_cast<double>(mf.psi_Wb) / static_cast<double>(mf.L_H), k);
-    tf_p_ = from_double<40>(tf * p, k);
+    tf_p_.set(from_double<40>(tf * p, k));
     constexpr double two_pi = 6.28318530717958647692;
     ahead_turns_ = from_double<45>((c.compensate_pwm_delay ? 1.5 : 0.5) * p * tf / two_pi, k);
     pole_pairs_ = static_cast<std::uint32_t>(mf.pole_pairs + 0.5F);
+    bind_plain_sums();
     map_.configure(c.pump, k);
     const double shaping_pole = exp_of(-ts / static_cast<double>(c.shaping_time_constant_s));
     const auto lead = static_cast<std::size_t>(round_to_int(static_cast<double>(c.reference_lead_s) / ts));
@@ -1361,19 +1431,17 @@ class FixedDrive {
     const Angle theta_e{s.theta_m.turns_u32 * pole_pairs_};
     const SinCosQ30 sc = sin_cos(theta_e);
     const Dq idq = park(ialpha, ibeta, sc, cm);
-    Acc<44> ka;
-    ka.mac(m_.kt_over_J, idq.q, cm).msub(m_.B_over_J, observer_.omega(), cm);
-    const Accel known_accel = ka.result<15>(cm);
+    const Accel known_accel = plain_.known_accel ? known_accel_with<PlainSum<44>>(m_, idq.q, observer_.omega(), cm)
+                                                 : known_accel_with<Acc<44>>(m_, idq.q, observer_.omega(), cm);
     const FixedMech mech = observer_.update(s.theta_m, known_accel, m_, n_.observer);
     const Volt vlim_set = mul<20>(vlim_k_, s.vdc_V, cm);
 
     // x-y currents to zero
     SatCounter& cx = n_.xy;
-    Volt ux = add(neg(mul<20>(xy_kp_, ix, cx), cx), xy_int_x_, cx);
-    Volt uy = add(neg(mul<20>(xy_kp_, iy, cx), cx), xy_int_y_, cx);
-    const Volt xmin = neg(xy_max_, cx);
-    const Volt ok_x = clamp(ux, xmin, xy_max_);
-    const Volt ok_y = clamp(uy, xmin, xy_max_);
+    Volt ux = add(neg(xy_kp_.mul_by<20>(ix, cx), cx), xy_int_x_, cx);
+    Volt uy = add(neg(xy_kp_.mul_by<20>(iy, cx), cx), xy_int_y_, cx);
+    const Volt ok_x = clamp(ux, xy_min_, xy_max_);
+    const Volt ok_y = clamp(uy, xy_min_, xy_max_);
     // five phases: the six-phase PI's integrators hold (its output is replaced below)
     const bool six = open_phase_ < 0;
     if (six && ok_x == ux) xy_int_x_ = sub(xy_int_x_, mul<20>(xy_ki_tf_, ix, cx), cx);
@@ -1395,17 +1463,15 @@ class FixedDrive {
       // and iq + tf/L (u_q - R iq - we L id - p psi omega) as
       //   (1 - tf R/L) iq + (tf/L) u_q - (tf p omega) id - (tf p psi/L) omega,
       // every product in Q54 (held and counted beyond int64, as every Acc).
-      const Fixed<30> tf_pw = mul<30>(tf_p_, mech.omega_rad_s, cd);
-      Acc<54> nd;
-      nd.mac(delay_a_, idq.d, cd).mac(delay_b_, u_prev_d_, cd).mac(tf_pw, idq.q, cd);
-      Acc<54> nq;
-      nq.mac(delay_a_, idq.q, cd).mac(delay_b_, u_prev_q_, cd).msub(tf_pw, idq.d, cd).msub(delay_c_, mech.omega_rad_s, cd);
-      in.id_A = nd.result<24>(cd);
-      in.iq_A = nq.result<24>(cd);
+      // plain int64 sums where bind_plain_sums()' range proof holds, else held (Acc)
+      const Dq next = plain_.delay ? predicted_currents_with<PlainSum<54>>(idq, u_prev_d_, u_prev_q_, mech.omega_rad_s, cd)
+                                   : predicted_currents_with<Acc<54>>(idq, u_prev_d_, u_prev_q_, mech.omega_rad_s, cd);
+      in.id_A = next.d;
+      in.iq_A = next.q;
       const Accel accel_next = add(mech.accel_rad_s2, mul<15>(m_.kt_over_J, sub(in.iq_A, idq.q, cd), cd), cd);
-      Acc<61> dw;
-      dw.mac(half_tf_, mech.accel_rad_s2, cd).mac(half_tf_, accel_next, cd);
-      in.mech.omega_rad_s = add(mech.omega_rad_s, dw.result<20>(cd), cd);
+      const Speed dw = plain_.speed_step ? speed_step_with<PlainSum<61>>(mech.accel_rad_s2, accel_next, cd)
+                                         : speed_step_with<Acc<61>>(mech.accel_rad_s2, accel_next, cd);
+      in.mech.omega_rad_s = add(mech.omega_rad_s, dw, cd);
       in.mech.accel_rad_s2 = accel_next;
     }
     in.u_limit_V = sub(vlim_set, u_xy, cd);
@@ -1507,6 +1573,53 @@ class FixedDrive {
   struct Dq {
     Amp d, q;
   };
+
+  // The drive's own sums (issue 10, sixth round), each as Acc (held, counted) or as PlainSum
+  // where bind_plain_sums()' range proof holds for the configured constants (plain_sums()).
+  // Kt/J iq - B/J omega, the known acceleration, Q44 -> Q15
+  template <typename Sum>
+  static Accel known_accel_with(const FixedMotor& m, Amp iq, Speed omega, SatCounter& c) {
+    Sum ka;
+    ka.mac(m.kt_over_J, iq, c).msub(m.B_over_J, omega, c);
+    return ka.template result<15>(c);
+  }
+  // The PWM-delay prediction of id, iq at t_k+1, one Q54 sum per axis rounded once:
+  //   (1 - tf R/L) id + (tf/L) u_d + (tf p omega) iq,
+  //   (1 - tf R/L) iq + (tf/L) u_q - (tf p omega) id - (tf p psi/L) omega
+  template <typename Sum>
+  Dq predicted_currents_with(Dq i, Volt ud_prev, Volt uq_prev, Speed omega, SatCounter& c) const {
+    const Fixed<30> tf_pw = tf_p_.mul_by<30>(omega, c);  // tf p omega
+    Sum nd;
+    nd.mac(delay_a_, i.d, c).mac(delay_b_, ud_prev, c).mac(tf_pw, i.q, c);
+    Sum nq;
+    nq.mac(delay_a_, i.q, c).mac(delay_b_, uq_prev, c).msub(tf_pw, i.d, c).msub(delay_c_, omega, c);
+    return {nd.template result<24>(c), nq.template result<24>(c)};
+  }
+  // tf/2 (accel + accel_next), the predicted speed step, Q61 -> Q20
+  template <typename Sum>
+  Speed speed_step_with(Accel accel, Accel accel_next, SatCounter& c) const {
+    Sum dw;
+    dw.mac(half_tf_, accel, c).mac(half_tf_, accel_next, c);
+    return dw.template result<20>(c);
+  }
+  // Which of them run plain, and the left sides of their conditions (bind_plain_sums)
+  struct PlainSums {
+    bool known_accel = false, delay = false, speed_step = false;
+    std::uint64_t load_known_accel = 0, load_delay = 0, load_speed_step = 0;
+  };
+  const PlainSums& plain_sums() const { return plain_; }
+  const FixedSpeedObserver& observer() const { return observer_; }
+  const FixedMotor& motor() const { return m_; }  // the motor's constants as configured
+  // the FoldedGain constants (the observer's l_theta, l_omega; x-y kp, tf p) all folded
+  bool gains_folded() const { return observer_.gains_folded() && xy_kp_.folded() && tf_p_.folded(); }
+  // test hook: every sum of the stages above (and the observer's) held and every FoldedGain
+  // unfolded: the checked forms, as without the proofs
+  void force_checked_forms() {
+    plain_.known_accel = plain_.delay = plain_.speed_step = false;
+    observer_.force_checked_forms();
+    xy_kp_.unfold();
+    tf_p_.unfold();
+  }
 
   // Phase axes (vsd.hpp), Q30, and the same divided by 3 (the VSD's amplitude-invariant
   // factor), Q31.
@@ -1626,6 +1739,31 @@ class FixedDrive {
   }
 
  private:
+  // The range proof of the drive's plain sums, checked once at configure() for the
+  // configured constants (raw values); a sum whose condition fails runs held (Acc),
+  // exact or counted. Every variable factor is an int32 of any value (|x| <= 2^31),
+  // except tf_pw = round(tf_p omega 2^-30), |tf_pw| <= T = min(2 |tf_p|, 2^31) (|omega|
+  // <= 2^31 and the bound an integer: no rounding passes it; the saturation keeps it).
+  // Every partial sum is within 2^31 times the load (the sum of the term bounds in
+  // units of 2^31), and the load must be <= detail::plain_sum_limit<D>() (2^31 load <=
+  // 2^63 - 2^D, the rounding add included):
+  //   known acceleration, Q44 -> Q15 (D 29):  |Kt/J| + |B/J|                 <= 2^32 - 1
+  //   predicted id, iq, Q54 -> Q24 (D 30):    |1 - tf R/L| + |tf/L| + T + |tf p psi/L| <= 2^32 - 1
+  //                                          (iq's sum; id's has every term but the last)
+  //   speed step, Q61 -> Q20 (D 41):          2 |tf/2|                        <= 2^32 - 2^10
+  // The default motor at 50 us: 2^29.5, 2^31.13, 2^31.71 (test FixedStages.DrivePlainSumsEqualTheHeldSums).
+  void bind_plain_sums() {
+    const auto mag = [](auto f) { return detail::magnitude(f.raw()); };
+    const std::uint64_t t_bound = 2U * mag(tf_p_.value()) < detail::kTwo31 ? 2U * mag(tf_p_.value()) : detail::kTwo31;
+    plain_ = PlainSums{};
+    plain_.load_known_accel = mag(m_.kt_over_J) + mag(m_.B_over_J);
+    plain_.load_delay = mag(delay_a_) + mag(delay_b_) + t_bound + mag(delay_c_);
+    plain_.load_speed_step = 2U * mag(half_tf_);
+    plain_.known_accel = plain_.load_known_accel <= detail::plain_sum_limit<29>();
+    plain_.delay = plain_.load_delay <= detail::plain_sum_limit<30>();
+    plain_.speed_step = plain_.load_speed_step <= detail::plain_sum_limit<41>();
+  }
+
   void slow_step(const FixedMech& mech, const FixedDriveCommand& cmd, Amp iq_limit, Volt vlim) {
     SatCounter& cr = n_.reference;
     SatCounter& cs = n_.slow_loop;
@@ -1660,16 +1798,17 @@ class FixedDrive {
   FixedMotor m_{};
   Amp2 imax2_{};
   Fixed<30> vlim_k_{};
-  Volt xy_max_{};
-  Fixed<24> xy_kp_{};
+  Volt xy_max_{}, xy_min_{};  // -xy_max_ (configure: counted there if it saturates)
+  FoldedGain<24, 4> xy_kp_{};  // Q24; its products round by 28 bits (32 folded)
   Fixed<31> xy_ki_tf_{};
   Fixed<46> half_tf_{};
   Fixed<30> delay_a_{};  // 1 - tf R/L
   Fixed<34> delay_b_{};  // tf/L
   Fixed<34> delay_c_{};  // tf p psi/L
-  Fixed<40> tf_p_{};     // tf p
+  FoldedGain<40, 2> tf_p_{};  // tf p, Q40; its product rounds by 30 bits (32 folded)
   Fixed<45> ahead_turns_{};
   std::uint32_t pole_pairs_ = 4;
+  PlainSums plain_{};
   FixedFlowToSpeed map_{};
   FixedFlowReference ref_{};
   FixedReferenceWindow window_{};
