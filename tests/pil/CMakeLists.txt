@@ -115,8 +115,9 @@ foreach(ctrl IN ITEMS pi smc pasmc)
   target_link_libraries(pil_trace_drive_fixed_${ctrl} PRIVATE fuelpump_closed_loop)
 endforeach()
 # The issue's budget of the fixed PASMC current-loop step on the Cortex-M3: <= 2000
-# instructions (a third of a 50 us period at 120 MHz). NOT MET today (2487 at most
-# after the fifth cost round, docs/fixed_point.md): the check is label `budget`, which the default suite (the host
+# instructions (a third of a 50 us period at 120 MHz). NOT MET today (2041 at most
+# after the sixth cost round, docs/fixed_point.md; the M4F ratio <= 1.5x is met by PI and SMC,
+# not by PASMC, 1.53x): the checks are label `budget`, which the default suite (the host
 # test preset) excludes so that a known, reported shortfall does not hide every other
 # result; run it with `ctest --test-dir build/host -L budget`.
 if(TARGET pil_trace_drive_fixed_pasmc)

@@ -137,7 +137,7 @@ class Drive {
     xy_int_[0] = xy_int_[1] = T(0);
     u_demand_sum_ = T(0);
     iq_sum_ = T(0);
-    tick_ = 0;
+    tick_in_period_ = 0;
     ref_.window(window_);
   }
 
@@ -246,11 +246,14 @@ class Drive {
     // slow-loop bookkeeping
     u_demand_sum_ += u.demand_V;
     iq_sum_ += idq.q;
-    const bool slow_tick = (tick_ % cfg_.slow_divider) == cfg_.slow_divider - 1U;
+    // the position in the slow period as a counter that restarts with it: no division per step,
+    // and no phase jump where a free-running count would wrap (2^32 periods, 60 h at 20 kHz,
+    // where 2^32 is not a multiple of the divider); the application counts the same way
+    const bool slow_tick = tick_in_period_ == cfg_.slow_divider - 1U;
     if (slow_tick) {
       slow_step(mech, cmd, in.iq_limit_A, vlim_set);
     }
-    ++tick_;
+    tick_in_period_ = tick_in_period_ + 1U >= cfg_.slow_divider ? 0U : tick_in_period_ + 1U;
 
     tel_ = DriveTelemetry<T>{idq.d, idq.q, iv.x, iv.y, mech.omega_rad_s, mech.accel_rad_s2, mech.load_torque_Nm,
                              id_ref_, window_.omega_rad_s[0], window_.shaped_now_m3_s, u.ud_V, u.uq_V, ux, uy,
@@ -301,7 +304,7 @@ class Drive {
   T id_ref_{};
   T u_demand_sum_{};
   T iq_sum_{};
-  std::uint32_t tick_ = 0;
+  std::uint32_t tick_in_period_ = 0;  // steps since the last slow tick
   DriveTelemetry<T> tel_{};
 };
 

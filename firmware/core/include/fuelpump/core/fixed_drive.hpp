@@ -1419,7 +1419,7 @@ class FixedDrive {
     pi_.reset(iq, u_prev_d_, u_prev_q_);
     xy_int_x_ = xy_int_y_ = Volt::zero();
     u_demand_sum_ = iq_sum_ = 0;
-    tick_ = 0;
+    tick_in_period_ = 0;
     ref_.window(window_, n_.reference);
   }
 
@@ -1536,9 +1536,12 @@ class FixedDrive {
     // slow-loop bookkeeping
     u_demand_sum_ += u.demand_V.raw();
     iq_sum_ += idq.q.raw();
-    const bool slow_tick = (tick_ % cfg_.slow_divider) == cfg_.slow_divider - 1U;
+    // the position in the slow period as a counter that restarts with it: no division per step,
+    // and no phase jump where a free-running count would wrap (2^32 periods, 60 h at 20 kHz,
+    // where 2^32 is not a multiple of the divider); the application counts the same way
+    const bool slow_tick = tick_in_period_ == cfg_.slow_divider - 1U;
     if (slow_tick) slow_step(mech, cmd, in.iq_limit_A, vlim_set);
-    ++tick_;
+    tick_in_period_ = tick_in_period_ + 1U >= cfg_.slow_divider ? 0U : tick_in_period_ + 1U;
 
     // field by field: a braced temporary is built on the stack and copied by memcpy
     tel_.id_A = idq.d;
@@ -1824,7 +1827,7 @@ class FixedDrive {
   Amp id_ref_{};
   std::int64_t u_demand_sum_ = 0;  // raw Q20 sum over the slow period
   std::int64_t iq_sum_ = 0;        // raw Q24 sum
-  std::uint32_t tick_ = 0;
+  std::uint32_t tick_in_period_ = 0;  // steps since the last slow tick
   FixedDriveTelemetry tel_{};
 };
 
