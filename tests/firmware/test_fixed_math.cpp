@@ -287,11 +287,11 @@ TEST(FixedMath, SinCosWithinTwoLsbOverTheWholeTurn) {
   TrigStats st;
   // a sweep over the whole turn (prime stride: every cell, every offset class)
   for (std::uint64_t u = 0; u <= 0xFFFFFFFFU; u += 1021U) st.check(static_cast<std::uint32_t>(u));
-  // both ends of every cell (1024 cells of 2^22) and the quadrant points
-  for (std::uint32_t cell = 0; cell < 1024U; ++cell) {
+  // both ends of every cell (8192 cells of 2^19) and the quadrant points
+  for (std::uint32_t cell = 0; cell < 8192U; ++cell) {
     for (std::uint32_t off = 0; off < 48U; ++off) {
-      st.check((cell << 22) + off);
-      st.check((cell << 22) + 0x3FFFFFU - off);
+      st.check((cell << 19) + off);
+      st.check((cell << 19) + 0x7FFFFU - off);
     }
   }
   std::mt19937_64 rng(0x51CU);
@@ -313,13 +313,11 @@ fx::SinCosQ30 sin_cos_64bit_form(Angle a) {
   const std::uint32_t th = a.turns_u32;
   const std::uint32_t quadrant = th >> 30;
   const std::uint32_t phi = th & 0x3FFFFFFFU;
-  const std::uint32_t k = phi >> 22;
-  const std::uint32_t f = phi & 0x3FFFFFU;
+  const std::uint32_t k = phi >> 19;  // 2048 cells per quadrant
+  const std::uint32_t f = phi & 0x7FFFFU;
   const std::uint64_t dl = d::round_down_shift(std::uint64_t{f} * static_cast<std::uint64_t>(d::kPiQ29), 29);
   const std::uint64_t d2 = d::round_down_shift(dl * dl, 31);
-  constexpr std::uint64_t kSixthQ31 = 357913941;
-  const std::uint64_t d3_6 = d::round_down_shift(d::round_down_shift(d2 * kSixthQ31, 31) * dl, 31);
-  const auto sin_d = static_cast<std::int64_t>(dl - d3_6);
+  const auto sin_d = static_cast<std::int64_t>(dl);  // sin d = d (d^3/6 < 0.08 LSB)
   const auto one_m_cos_d = static_cast<std::int64_t>(d::round_down_shift(d2, 1));
   const std::int64_t sa = d::kQuarterSine.v[k];
   const std::int64_t ca = d::kQuarterSine.v[d::kSinCells - static_cast<int>(k)];
@@ -352,10 +350,10 @@ TEST(FixedMath, SinCosEqualsThe64BitForm) {
     ASSERT_EQ(a.c.raw(), b.c.raw()) << u;
   };
   for (std::uint64_t u = 0; u <= 0xFFFFFFFFU; u += 1021U) check(static_cast<std::uint32_t>(u));
-  for (std::uint32_t cell = 0; cell < 1024U; ++cell) {
+  for (std::uint32_t cell = 0; cell < 8192U; ++cell) {
     for (std::uint32_t off = 0; off < 64U; ++off) {
-      check((cell << 22) + off);
-      check((cell << 22) + 0x3FFFFFU - off);
+      check((cell << 19) + off);
+      check((cell << 19) + 0x7FFFFU - off);
     }
   }
   std::mt19937_64 rng(0x5C64U);

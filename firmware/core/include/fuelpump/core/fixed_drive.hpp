@@ -579,8 +579,8 @@ inline bool limit_dq_fixed(Volt& ud, Volt& uq, Volt vmax, SatCounter& c) {
   const std::uint64_t room = v2 > d2 ? v2 - d2 : 0U;
   // |uq| <= round(sqrt(room)) decided without the root: for u = |uq| >= 1 it holds
   // exactly when room >= u^2 - u + 1 (no tie: sqrt(room) = u - 1/2 is impossible)
-  const std::uint64_t u = detail::magnitude(uq.raw());
-  if (u == 0U || room >= u * u - u + 1U) return limited;  // u <= 2^31: u^2 fits
+  const auto u = static_cast<std::uint32_t>(detail::magnitude(uq.raw()));  // <= 2^31
+  if (u == 0U || room >= std::uint64_t{u} * u - u + 1U) return limited;      // one UMULL: u^2 <= 2^62
   const Volt uq_max = Volt::from_raw(detail::sqrt_round_u64(room, c));
   uq = uq.raw() < 0 ? neg(uq_max, c) : uq_max;
   return true;
@@ -1730,10 +1730,13 @@ class FixedDrive {
         if (static_cast<std::uint64_t>(t) < ((std::uint64_t{kOne} + 1U) << 26)) {
           dc = static_cast<std::int32_t>(static_cast<std::uint64_t>(t) >> 26);
         } else {
-          const std::int64_t dd = detail::floor_shift<26>(t);
-          clamped = true;                                         // dd < 0 or dd > kOne: the clamp acts
-          if (!detail::fits_int32(dd)) detail::bump(c.saturated);  // beyond int32 before the clamp
-          dc = dd < 0 ? 0 : kOne;
+          // dd = floor(t 2^-26) < 0 or > kOne: the clamp acts. dd leaves int32 exactly when
+          // t's high word h lies outside [-2^25, 2^25) (saturate_shifted's test), and dd has
+          // t's sign: no 64-bit shift on this path either
+          clamped = true;
+          const auto h = static_cast<std::uint32_t>(static_cast<std::uint64_t>(t) >> 32);
+          if (((h + (std::uint32_t{1} << 25)) >> 26) != 0U) detail::bump(c.saturated);  // beyond int32 before the clamp
+          dc = t < 0 ? 0 : kOne;
         }
         duty[b + k] = Unit::from_raw(dc);
       }

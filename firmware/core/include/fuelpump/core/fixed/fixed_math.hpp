@@ -216,13 +216,13 @@ struct SinCosQ30 {
 
 namespace detail {
 
-inline constexpr int kSinCells = 256;  // per quarter turn
+inline constexpr int kSinCells = 2048;  // per quarter turn (8 KB of flash: sin d = d is exact enough)
 
 struct QuarterSineTable {
   std::int32_t v[kSinCells + 1];
 };
 
-// round(sin(k pi / 512) 2^30) for k = 0..256, evaluated by the compiler
+// round(sin(k pi / 4096) 2^30) for k = 0..2048, evaluated by the compiler
 // (constant initialisation: no double arithmetic at run time). Taylor series to
 // x^27 on [0, pi/2]: truncation < 1e-19, double rounding ~1e-16, far below the
 // half LSB of Q30 (4.7e-10).
@@ -248,42 +248,40 @@ inline constexpr QuarterSineTable kQuarterSine = make_quarter_sine_table();
 
 }  // namespace detail
 
-// sin and cos of the angle, Q30. Table of sin at 256 cells per quadrant, then
-// the angle-addition formula with the cell offset delta < pi/512:
+// sin and cos of the angle, Q30. Table of sin at 2048 cells per quadrant, then
+// the angle-addition formula with the cell offset delta < pi/4096:
 //   sin(a + d) = sin a + cos a sin d - sin a (1 - cos d)
 //   cos(a + d) = cos a - sin a sin d - cos a (1 - cos d)
-// sin d = d - d^3/6, 1 - cos d = d^2/2 (dropped terms < 6e-11), all in Q31,
-// both sums rounded once. Results are clamped to [-1, 1] (never beyond the
+// sin d = d, 1 - cos d = d^2/2 (dropped terms d^3/6 < 7.6e-11, 0.08 LSB of Q30, and
+// d^4/24 < 1.5e-14), in Q31, both sums rounded once. (Until issue 10's sixth round: 256
+// cells and sin d = d - d^3/6, two products more per call.) Results are clamped to [-1, 1] (never beyond the
 // true value). Error <= 2 LSB of Q30 everywhere; 0 at the quadrant points.
 constexpr SinCosQ30 sin_cos(Angle a) {
   const std::uint32_t th = a.turns_u32;
   const std::uint32_t quadrant = th >> 30;
   const std::uint32_t phi = th & 0x3FFFFFFFU;
-  const std::uint32_t k = phi >> 22;        // cell, 0..255
-  const std::uint32_t f = phi & 0x3FFFFFU;  // offset in the cell, 2^-32 turn
+  const std::uint32_t k = phi >> 19;       // cell, 0..2047
+  const std::uint32_t f = phi & 0x7FFFFU;  // offset in the cell, 2^-32 turn
   // The integers of the form before issue 10's fourth round (round_down_shift on uint64,
   // int64 sums and clamps), in 32-bit values where they fit and one UMULL / SMULL per
   // product: round_down_shift(x, n) = (x + 2^(n-1)) >> n for these x (no overflow);
   // the ranges are below. Bit for bit the same results (test SinCosEqualsThe64BitForm).
   const auto umul = [](std::uint32_t x, std::uint32_t y) { return std::uint64_t{x} * y; };
-  // delta = f 2 pi 2^-32 rad, in Q31: f pi (f pi_Q29 < 2^53), d < 2^24
+  // delta = f 2 pi 2^-32 rad, in Q31: f pi (f pi_Q29 < 2^51), d < 2^21
   const auto d = static_cast<std::uint32_t>((umul(f, static_cast<std::uint32_t>(detail::kPiQ29)) + (1U << 28)) >> 29);
-  const auto d2 = static_cast<std::uint32_t>((umul(d, d) + (1U << 30)) >> 31);  // delta^2, Q31, < 2^17
-  constexpr std::uint32_t kSixthQ31 = 357913941;                             // round(2^31 / 6)
-  const auto d2_6 = static_cast<std::uint32_t>((umul(d2, kSixthQ31) + (1U << 30)) >> 31);  // < 2^15
-  const auto d3_6 = static_cast<std::uint32_t>((umul(d2_6, d) + (1U << 30)) >> 31);        // < 2^8
-  const std::uint32_t sin_d = d - d3_6;               // < 2^24
-  const std::uint32_t one_m_cos_d = (d2 + 1U) >> 1;  // < 2^16
+  const auto d2 = static_cast<std::uint32_t>((umul(d, d) + (1U << 30)) >> 31);  // delta^2, Q31, < 2^11
+  const std::uint32_t sin_d = d;                       // < 2^21
+  const std::uint32_t one_m_cos_d = (d2 + 1U) >> 1;  // < 2^10
   const auto sa = static_cast<std::uint32_t>(detail::kQuarterSine.v[k]);  // [0, 2^30]
   const auto ca = static_cast<std::uint32_t>(detail::kQuarterSine.v[detail::kSinCells - static_cast<int>(k)]);
-  // sin: x = ca sin_d - sa (1 - cos d), |x| < 2^54; round(x 2^-31) ties up as
-  // floor((x + 2^30) 2^-31), |.| < 2^23: the low word of the shift is the result
+  // sin: x = ca sin_d - sa (1 - cos d), |x| < 2^51; round(x 2^-31) ties up as
+  // floor((x + 2^30) 2^-31), |.| < 2^20: the low word of the shift is the result
   const std::int64_t x = static_cast<std::int64_t>(umul(ca, sin_d)) - static_cast<std::int64_t>(umul(sa, one_m_cos_d));
   const auto rs = static_cast<std::int32_t>(detail::floor_shift<31>(x + (std::int64_t{1} << 30)));
-  // cos: y = sa sin_d + ca (1 - cos d) >= 0, < 2^55: round(y 2^-31) = (y + 2^30) >> 31 < 2^24
+  // cos: y = sa sin_d + ca (1 - cos d) >= 0, < 2^52: round(y 2^-31) = (y + 2^30) >> 31 < 2^21
   const auto rc = static_cast<std::int32_t>((umul(sa, sin_d) + umul(ca, one_m_cos_d) + (1U << 30)) >> 31);
-  // sa + rs and ca - rc within (-2^24, 2^30 + 2^24): int32, clamped to [-1, 1] there. Each
-  // can leave [-1, 1] on one side only: sa >= 0 and |rs| < 2^23 keep sa + rs > -2^23, and
+  // sa + rs and ca - rc within (-2^21, 2^30 + 2^21): int32, clamped to [-1, 1] there. Each
+  // can leave [-1, 1] on one side only: sa >= 0 and |rs| < 2^20 keep sa + rs > -2^20, and
   // rc >= 0 (a sum of non-negative terms) keeps ca - rc <= ca <= 2^30: one compare each,
   // the same integers as the two-sided clamp (test SinCosEqualsThe64BitForm).
   const std::int32_t s_raw = static_cast<std::int32_t>(sa) + rs;
