@@ -171,6 +171,26 @@ int main(int argc, char** argv) {
   std::int64_t start = now_ns();  // real time: reset at the plant's first SensorFrame
   std::int64_t next_fuel = start, next_control = start;
   bool started = false;
+  bool ended = false;  // lockstep: the run's last SensorFrame came (not a signal)
+  // a frame that is not a SensorFrame: telemetry, counted
+  const auto on_telemetry = [&](const fh::CanFrame& f) {
+    if (f.id == pr::kIdTelemetryStatus) {
+      pr::TelemetryStatus st{};
+      if (pr::decode(f, st) == pr::RxStatus::kOk) {
+        ++telemetry;
+        if (st.fault_flags != 0U) ++faults_seen;
+      }
+    } else if (f.id == pr::kIdTelemetryFaults) {
+      pr::TelemetryFaults tf{};
+      if (pr::decode(f, tf) == pr::RxStatus::kOk) {
+        ++telemetry;
+        if (tf.fault_flags != 0U) ++wide_faults_seen;
+        wide_faults |= tf.fault_flags;
+      }
+    } else {
+      ++telemetry;
+    }
+  };
   while (g_stop == 0) {
     int timeout_us = 1000;
     if (!lockstep) {
@@ -226,23 +246,25 @@ int main(int argc, char** argv) {
         }
         // the end: the run's last SensorFrame, or the last this process is sent before it
         // (with the subsample the next one would be k + 9)
-        if (k >= frames_total || (k % kPwmPerSlow == 1U && k + (kPwmPerSlow - 1U) > frames_total)) g_stop = 1;
+        if (k >= frames_total || (k % kPwmPerSlow == 1U && k + (kPwmPerSlow - 1U) > frames_total)) {
+          g_stop = 1;
+          ended = true;
+        }
         if (unsendable) break;
-      } else if (frames[i].id == pr::kIdTelemetryStatus) {
-        pr::TelemetryStatus st{};
-        if (pr::decode(frames[i], st) == pr::RxStatus::kOk) {
-          ++telemetry;
-          if (st.fault_flags != 0U) ++faults_seen;
-        }
-      } else if (frames[i].id == pr::kIdTelemetryFaults) {
-        pr::TelemetryFaults tf{};
-        if (pr::decode(frames[i], tf) == pr::RxStatus::kOk) {
-          ++telemetry;
-          if (tf.fault_flags != 0U) ++wide_faults_seen;
-          wide_faults |= tf.fault_flags;
-        }
       } else {
-        ++telemetry;
+        on_telemetry(frames[i]);
+      }
+    }
+  }
+  // lockstep: the firmware's telemetry of the last slow tick can reach this socket after the
+  // plant's last SensorFrame (two senders: the loopback keeps each sender's order, not the
+  // order between them), so take what is still on its way, until 20 ms pass without a frame:
+  // every telemetry frame the firmware sent is counted (tools/soak compares the count with the
+  // bus log's). Before, the last one was missed now and then (hil.soak_short, 1 of 2000).
+  if (ended && !unsendable) {
+    for (int n = bus.receive(frames, 32, 20000); n > 0; n = bus.receive(frames, 32, 20000)) {
+      for (int i = 0; i < n; ++i) {
+        if (frames[i].id != pr::kIdSensorFrame) on_telemetry(frames[i]);
       }
     }
   }
