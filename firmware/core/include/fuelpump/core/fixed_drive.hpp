@@ -1731,11 +1731,10 @@ class FixedDrive {
           dc = static_cast<std::int32_t>(static_cast<std::uint64_t>(t) >> 26);
         } else {
           // dd = floor(t 2^-26) < 0 or > kOne: the clamp acts. dd leaves int32 exactly when
-          // t's high word h lies outside [-2^25, 2^25) (saturate_shifted's test), and dd has
+          // t's high word lies outside [-2^25, 2^25) (saturate_shifted's test), and dd has
           // t's sign: no 64-bit shift on this path either
           clamped = true;
-          const auto h = static_cast<std::uint32_t>(static_cast<std::uint64_t>(t) >> 32);
-          if (((h + (std::uint32_t{1} << 25)) >> 26) != 0U) detail::bump(c.saturated);  // beyond int32 before the clamp
+          if (!detail::shifted_fits_int32<26>(static_cast<std::uint64_t>(t))) detail::bump(c.saturated);  // beyond int32 before the clamp
           dc = t < 0 ? 0 : kOne;
         }
         duty[b + k] = Unit::from_raw(dc);

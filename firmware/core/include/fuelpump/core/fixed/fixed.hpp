@@ -175,16 +175,20 @@ constexpr std::int32_t round_shift(std::int64_t x, int d, SatCounter& c) {
 }
 
 // t 2^-D saturated to int32 for 0 < D < 32, where t already holds the rounding's
-// 2^(D-1): the floor fits int32 exactly when t's high word h (floor(t 2^-32)) lies in
+// 2^(D-1) (shifted_fits_int32 is the range test): the floor fits int32 exactly when t's high word h (floor(t 2^-32)) lies in
 // [-2^(D-1), 2^(D-1)) (the bounds are multiples of 2^32 for D >= 1), that is
 // (h + 2^(D-1)) mod 2^32 < 2^D: an add and a shift of the high word, then the low word
 // of the 64-bit shift is the result (ADD, LSRS, BNE, LSRS, ORR on the M3). A saturated
 // result takes the sign of `negative` (the unrounded value's).
 template <int D>
-constexpr std::int32_t saturate_shifted(std::uint64_t t, bool negative, SatCounter& c) {
-  static_assert(D > 0 && D < 32, "saturate_shifted: 0 < D < 32");
+constexpr bool shifted_fits_int32(std::uint64_t t) {
+  static_assert(D > 0 && D < 32, "shifted_fits_int32: 0 < D < 32");
   const auto h = static_cast<std::uint32_t>(t >> 32);
-  if (((h + (std::uint32_t{1} << (D - 1))) >> D) == 0U) return static_cast<std::int32_t>(static_cast<std::uint32_t>(t >> D));
+  return ((h + (std::uint32_t{1} << (D - 1))) >> D) == 0U;
+}
+template <int D>
+constexpr std::int32_t saturate_shifted(std::uint64_t t, bool negative, SatCounter& c) {
+  if (shifted_fits_int32<D>(t)) return static_cast<std::int32_t>(static_cast<std::uint32_t>(t >> D));
   bump(c.saturated);
   return negative ? INT32_MIN : INT32_MAX;
 }
@@ -209,11 +213,10 @@ constexpr std::int32_t round_shift_c(std::int64_t x, SatCounter& c) {
     constexpr std::uint64_t half = std::uint64_t{1} << (D - 1);
     return saturate_shifted<D>(static_cast<std::uint64_t>(x) + half, x < 0, c);
   } else {
-    const auto up = static_cast<std::int64_t>((static_cast<std::uint64_t>(x) >> (D - 1)) & 1U);
     if constexpr (D >= 33) {
-      return static_cast<std::int32_t>(floor_shift<D>(x) + up);
+      return static_cast<std::int32_t>(round_shift_i64(x, D));
     } else {
-      return saturate(floor_shift<D>(x) + up, c);
+      return saturate(round_shift_i64(x, D), c);
     }
   }
 }
